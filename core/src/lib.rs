@@ -1,0 +1,21 @@
+//! fingerwalk's motion core: the skeleton and motion clip types, forward
+//! kinematics, and BVH reading and writing.
+//!
+//! Units are metres and seconds, Y up, right-handed (as glTF). BVH files are
+//! in centimetres and are scaled on import (see [`bvh::ReadOptions`]).
+
+pub mod atomic;
+pub mod bvh;
+mod error;
+pub mod generator;
+pub mod motion;
+pub mod session;
+pub mod skeleton;
+pub mod transform;
+
+pub use error::{Error, Result};
+pub use motion::Motion;
+pub use skeleton::{Joint, Skeleton};
+pub use transform::Rigid;
+
+pub use glam::{Quat, Vec3};

@@ -1,0 +1,1 @@
+//! Body mesh (being written)

@@ -1,0 +1,8 @@
+//! fingerwalk's exporters: glTF 2.0 (`.glb`, or `.gltf` + `.bin`) with a
+//! skin, a generated body mesh and one animation per clip.
+
+pub mod body;
+mod error;
+pub mod gltf_writer;
+
+pub use error::{Error, Result};

@@ -1,0 +1,140 @@
+//! Fixtures shared by fingerwalk's integration tests. Everything here is
+//! made by the project itself: no file from the dataset is committed.
+
+use std::path::PathBuf;
+
+/// A small walking-like BVH in the dataset's layout: a static `joint_Root`,
+/// a moving `Hips` with 6 channels, a spine with a head, two arms and two
+/// legs with toes and End Sites, Z X Y rotation order, centimetres.
+/// Deterministic: the same text on every call.
+pub fn walking_bvh(frames: usize) -> String {
+    use std::fmt::Write as _;
+    // (name, parent, offset in cm, end site)
+    let joints: &[(&str, Option<usize>, [f32; 3], Option<[f32; 3]>)] = &[
+        ("joint_Root", None, [0.0, 0.0, 0.0], None),
+        ("Hips", Some(0), [0.0, 93.0, 0.0], None),
+        ("Spine", Some(1), [0.0, 15.0, 0.0], None),
+        ("Chest", Some(2), [0.0, 18.0, 0.5], None),
+        ("Neck", Some(3), [0.0, 16.0, 0.0], None),
+        ("Head", Some(4), [0.0, 8.0, 1.0], Some([0.0, 16.0, 0.0])),
+        ("UpperArm_L", Some(3), [17.0, 12.0, 0.0], None),
+        ("LowerArm_L", Some(6), [26.0, 0.0, 0.0], None),
+        ("Hand_L", Some(7), [24.0, 0.0, 0.0], Some([8.0, 0.0, 0.0])),
+        ("UpperArm_R", Some(3), [-17.0, 12.0, 0.0], None),
+        ("LowerArm_R", Some(9), [-26.0, 0.0, 0.0], None),
+        ("Hand_R", Some(10), [-24.0, 0.0, 0.0], Some([-8.0, 0.0, 0.0])),
+        ("UpperLeg_L", Some(1), [9.0, -4.0, 0.0], None),
+        ("LowerLeg_L", Some(12), [0.0, -42.0, 0.0], None),
+        ("Foot_L", Some(13), [0.0, -41.0, 0.0], None),
+        ("Toes_L", Some(14), [0.0, -6.0, 12.0], Some([0.0, 0.0, 6.0])),
+        ("UpperLeg_R", Some(1), [-9.0, -4.0, 0.0], None),
+        ("LowerLeg_R", Some(16), [0.0, -42.0, 0.0], None),
+        ("Foot_R", Some(17), [0.0, -41.0, 0.0], None),
+        ("Toes_R", Some(18), [0.0, -6.0, 12.0], Some([0.0, 0.0, 6.0])),
+    ];
+    let mut s = String::from("HIERARCHY\r\n");
+    fn emit(
+        s: &mut String,
+        joints: &[(&str, Option<usize>, [f32; 3], Option<[f32; 3]>)],
+        j: usize,
+        depth: usize,
+    ) {
+        let ind = "\t".repeat(depth);
+        let (name, parent, o, end) = joints[j];
+        let kw = if parent.is_none() { "ROOT" } else { "JOINT" };
+        let _ = write!(s, "{ind}{kw} {name}\r\n{ind}{{\r\n");
+        let _ = write!(s, "{ind}\tOFFSET {} {} {}\r\n", o[0], o[1], o[2]);
+        let _ = write!(
+            s,
+            "{ind}\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\r\n"
+        );
+        for (c, jc) in joints.iter().enumerate() {
+            if jc.1 == Some(j) {
+                emit(s, joints, c, depth + 1);
+            }
+        }
+        if let Some(e) = end {
+            let _ = write!(
+                s,
+                "{ind}\tEnd Site\r\n{ind}\t{{\r\n{ind}\t\tOFFSET {} {} {}\r\n{ind}\t}}\r\n",
+                e[0], e[1], e[2]
+            );
+        }
+        let _ = write!(s, "{ind}}}\r\n");
+    }
+    emit(&mut s, joints, 0, 0);
+    let _ = write!(s, "MOTION\r\nFrames: {frames}\r\nFrame Time: 0.0333333\r\n");
+    for f in 0..frames {
+        let t = f as f32 / 30.0;
+        let phase = t * std::f32::consts::TAU * 0.9;
+        let mut vals: Vec<f32> = Vec::new();
+        for (j, &(name, _, o, _)) in joints.iter().enumerate() {
+            let (mut p, mut r) = (o, [0.0f32; 3]); // r = z, x, y degrees
+            match name {
+                "Hips" => {
+                    p = [
+                        3.0 * phase.sin(),
+                        93.0 + 2.0 * (2.0 * phase).cos(),
+                        120.0 * t,
+                    ];
+                    r = [4.0 * phase.sin(), 2.0, 20.0 * t];
+                }
+                "Spine" | "Chest" => r = [-2.0 * phase.sin(), 3.0, -5.0 * phase.sin()],
+                "Head" => r = [0.0, -5.0, 10.0 * (0.5 * phase).sin()],
+                "UpperArm_L" => r = [-70.0, 25.0 * phase.sin(), 0.0],
+                "UpperArm_R" => r = [70.0, -25.0 * phase.sin(), 0.0],
+                "LowerArm_L" | "LowerArm_R" => r = [0.0, 0.0, 20.0 + 10.0 * phase.cos()],
+                "UpperLeg_L" => r = [0.0, -30.0 * phase.sin(), 0.0],
+                "UpperLeg_R" => r = [0.0, 30.0 * phase.sin(), 0.0],
+                "LowerLeg_L" => r = [0.0, 30.0 * (1.0 + phase.cos()), 0.0],
+                "LowerLeg_R" => r = [0.0, 30.0 * (1.0 - phase.cos()), 0.0],
+                "Foot_L" | "Foot_R" => r = [2.0, -10.0 * phase.cos(), 0.0],
+                _ => {}
+            }
+            let _ = j;
+            vals.extend_from_slice(&p);
+            vals.extend_from_slice(&r);
+        }
+        let line: Vec<String> = vals.iter().map(|v| format!("{v:.4}")).collect();
+        s.push_str(&line.join(" "));
+        s.push_str("\r\n");
+    }
+    s
+}
+
+/// A fresh scratch directory under the target directory's tmp folder.
+pub fn scratch_dir(test: &str) -> PathBuf {
+    let dir = std::env::temp_dir()
+        .join("fingerwalk-tests")
+        .join(format!("{test}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("create scratch dir");
+    dir
+}
+
+/// The dataset folder: `FINGERWALK_DATA` or `../shared/data` beside the
+/// workspace. `None` (with a message on stderr) when it is absent, so that
+/// dataset tests skip on a machine without it.
+pub fn dataset_train_dir() -> Option<PathBuf> {
+    let base = std::env::var_os("FINGERWALK_DATA")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/data"));
+    let dir = base.join("bandai-namco-locomotion/train");
+    if dir.is_dir() {
+        Some(dir)
+    } else {
+        eprintln!(
+            "SKIPPED: dataset not found at {} (set FINGERWALK_DATA to the folder holding bandai-namco-locomotion/)",
+            dir.display()
+        );
+        None
+    }
+}
+
+/// The workspace root.
+pub fn workspace_root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("workspace root")
+        .to_path_buf()
+}
