@@ -11,6 +11,8 @@ pub enum Error {
     },
     #[error("{}: unknown output format (expected .glb, .gltf or .bvh)", path.display())]
     UnknownFormat { path: PathBuf },
+    #[error("{}: {message}", path.display())]
+    Read { path: PathBuf, message: String },
     #[error("clip '{0}' has no frames: nothing to export")]
     EmptyClip(String),
     #[error(transparent)]
