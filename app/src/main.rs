@@ -4,6 +4,7 @@
 //! stderr. Never a panic for bad input.
 
 mod cli;
+mod safetensors;
 
 use std::process::ExitCode;
 

@@ -6,9 +6,13 @@
 
 pub mod atomic;
 pub mod bvh;
+pub mod features;
 mod error;
 pub mod generator;
+pub mod labels;
 pub mod motion;
+pub mod pose;
+pub mod rig;
 pub mod session;
 pub mod skeleton;
 pub mod transform;
