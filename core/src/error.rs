@@ -20,6 +20,27 @@ pub enum Error {
     Skeleton(String),
     #[error("invalid motion: {0}")]
     Motion(String),
+    /// The file is not a fingerwalk session, or its header is malformed.
+    #[error("{}: {message}", path.display())]
+    SessionFormat { path: PathBuf, message: String },
+    /// A session file of a version this build does not read.
+    #[error(
+        "{}: unsupported session version {found} (this build reads version {supported})",
+        path.display()
+    )]
+    SessionVersion {
+        path: PathBuf,
+        found: u64,
+        supported: u64,
+    },
+    /// A session file whose fields parse but break an invariant (range,
+    /// order, overlap); `field` is a path such as `contacts.left[3]`.
+    #[error("{}: field `{field}`: {message}", path.display())]
+    SessionInvalid {
+        path: PathBuf,
+        field: String,
+        message: String,
+    },
 }
 
 pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -175,7 +175,13 @@ pub fn compute(motion: &Motion) -> Result<MotionFeatures> {
 pub fn compute_with(motion: &Motion, params: &ContactParams) -> Result<MotionFeatures> {
     let rig = Rig::detect(motion.skeleton())?;
     let world = motion.world_positions();
-    Ok(compute_from_positions(&world, motion.skeleton().len(), motion.fps(), &rig, params))
+    Ok(compute_from_positions(
+        &world,
+        motion.skeleton().len(),
+        motion.fps(),
+        &rig,
+        params,
+    ))
 }
 
 /// Features from world joint positions (frame-major).
@@ -262,7 +268,11 @@ fn facing_yaw(n: usize, fps: f32, sigma_secs: f32, forward: impl Fn(usize) -> Ve
             acc += dirs[g] * *w;
         }
         let a = acc.x.atan2(acc.y);
-        let y = if f == 0 { a } else { prev + wrap_angle(a - prev) };
+        let y = if f == 0 {
+            a
+        } else {
+            prev + wrap_angle(a - prev)
+        };
         out.push(y);
         prev = y;
     }
@@ -357,7 +367,9 @@ pub fn runs(flags: &[bool], value: bool) -> Vec<(usize, usize)> {
 /// The continuous 6D form of a rotation: its matrix's first two columns.
 pub fn rotation_to_6d(q: Quat) -> [f32; 6] {
     let m = Mat3::from_quat(q);
-    [m.x_axis.x, m.x_axis.y, m.x_axis.z, m.y_axis.x, m.y_axis.y, m.y_axis.z]
+    [
+        m.x_axis.x, m.x_axis.y, m.x_axis.z, m.y_axis.x, m.y_axis.y, m.y_axis.z,
+    ]
 }
 
 /// Back from 6D by Gram-Schmidt (any 6 numbers give a rotation).

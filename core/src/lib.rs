@@ -6,8 +6,8 @@
 
 pub mod atomic;
 pub mod bvh;
-pub mod features;
 mod error;
+pub mod features;
 pub mod generator;
 pub mod labels;
 pub mod motion;

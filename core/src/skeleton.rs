@@ -91,7 +91,12 @@ impl Skeleton {
 
     /// Forward kinematics: world transform of every joint from local
     /// translations and rotations (one per joint). `out` is reused.
-    pub fn world_from_local(&self, translations: &[Vec3], rotations: &[Quat], out: &mut Vec<Rigid>) {
+    pub fn world_from_local(
+        &self,
+        translations: &[Vec3],
+        rotations: &[Quat],
+        out: &mut Vec<Rigid>,
+    ) {
         debug_assert_eq!(translations.len(), self.joints.len());
         debug_assert_eq!(rotations.len(), self.joints.len());
         out.clear();

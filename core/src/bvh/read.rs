@@ -28,7 +28,10 @@ pub fn read_file(path: impl AsRef<Path>, options: ReadOptions) -> Result<Motion>
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "clip".into());
     let text = std::str::from_utf8(&bytes).map_err(|e| {
-        let line = 1 + bytes[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count();
+        let line = 1 + bytes[..e.valid_up_to()]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count();
         Error::Parse {
             path: path.to_path_buf(),
             line,
@@ -93,6 +96,8 @@ struct Tokens<'a> {
     tokens: Vec<(&'a str, usize)>,
     pos: usize,
     last_line: usize,
+    /// How the end of the tokens is described in errors.
+    ends: &'static str,
 }
 
 impl<'a> Tokens<'a> {
@@ -102,7 +107,10 @@ impl<'a> Tokens<'a> {
                 self.pos += 1;
                 Ok(t)
             }
-            None => err(self.last_line, format!("file ends where {what} was expected")),
+            None => err(
+                self.last_line,
+                format!("{} where {what} was expected", self.ends),
+            ),
         }
     }
 
@@ -125,6 +133,9 @@ impl<'a> Tokens<'a> {
 }
 
 fn parse_number(token: &str, line: usize) -> Result<f32, LineError> {
+    if let Some(v) = parse_simple_decimal(token.as_bytes()) {
+        return Ok(v);
+    }
     match token.parse::<f32>() {
         Ok(v) if v.is_finite() => Ok(v),
         Ok(_) => err(line, format!("value '{token}' is not finite")),
@@ -132,22 +143,147 @@ fn parse_number(token: &str, line: usize) -> Result<f32, LineError> {
     }
 }
 
+/// A fast path for the plain decimals of mocap files, `-?D+(.D+)?([eE][+-]?D+)?`,
+/// that gives exactly what `str::parse::<f32>` gives, or `None` (then the
+/// caller uses `str::parse`) for anything else or anything it cannot do
+/// exactly.
+///
+/// Exactness: with the significant digits as an integer `m < 2^53` and the
+/// value `m * 10^e` with `|e| <= 22`, both `m` and `10^|e|` are exact in f64,
+/// so one f64 multiplication or division gives `r`, the f64 nearest the true
+/// value `x` (Clinger's fast path). Rounding `r` to f32 then rounds `x` to
+/// the same f32 unless `r` is exactly halfway between two f32s (if `r` is
+/// below a halfway point `h`, so is `x`, as `h` is an f64 and `r` is the f64
+/// nearest `x`); that one case goes the slow way. The results lie between
+/// 1e-22 and 1e38 (or are 0), where f32 is neither subnormal nor infinite.
+#[inline]
+fn parse_simple_decimal(s: &[u8]) -> Option<f32> {
+    const POW10: [f64; 23] = [
+        1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+        1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+    ];
+    /// Mantissas stay below this (2^53 / 10), so `m * 10 + 9 < 2^53`.
+    const LIMIT: u64 = (1 << 53) / 10;
+    let (negative, mut i) = match s.first()? {
+        b'-' => (true, 1),
+        _ => (false, 0),
+    };
+    let mut m: u64 = 0;
+    let start = i;
+    while let Some(&b) = s.get(i) {
+        let d = b.wrapping_sub(b'0');
+        if d > 9 {
+            break;
+        }
+        if m >= LIMIT {
+            return None;
+        }
+        m = m * 10 + u64::from(d);
+        i += 1;
+    }
+    if i == start {
+        return None;
+    }
+    let mut exp: i64 = 0;
+    if s.get(i) == Some(&b'.') {
+        i += 1;
+        let frac = i;
+        while let Some(&b) = s.get(i) {
+            let d = b.wrapping_sub(b'0');
+            if d > 9 {
+                break;
+            }
+            if m >= LIMIT {
+                return None;
+            }
+            m = m * 10 + u64::from(d);
+            i += 1;
+        }
+        if i == frac {
+            return None;
+        }
+        // At most 16 digits fit under LIMIT, so this is small.
+        exp = frac as i64 - i as i64;
+    }
+    if let Some(b'e' | b'E') = s.get(i) {
+        i += 1;
+        let exp_negative = match s.get(i) {
+            Some(b'-') => {
+                i += 1;
+                true
+            }
+            Some(b'+') => {
+                i += 1;
+                false
+            }
+            _ => false,
+        };
+        let digits = i;
+        let mut e: i64 = 0;
+        while let Some(&b) = s.get(i) {
+            let d = b.wrapping_sub(b'0');
+            if d > 9 || i - digits >= 4 {
+                return None;
+            }
+            e = e * 10 + i64::from(d);
+            i += 1;
+        }
+        if i == digits {
+            return None;
+        }
+        exp += if exp_negative { -e } else { e };
+    }
+    if i != s.len() || !(-22..=22).contains(&exp) {
+        return None;
+    }
+    let m = m as f64;
+    let r = if exp >= 0 {
+        m * POW10[exp as usize]
+    } else {
+        m / POW10[(-exp) as usize]
+    };
+    // Exactly halfway between two f32s: the 29 bits that f32 drops are 100...0.
+    const DROPPED: u64 = (1 << 29) - 1;
+    if r.to_bits() & DROPPED == 1 << 28 {
+        return None;
+    }
+    let v = r as f32;
+    Some(if negative { -v } else { v })
+}
+
 struct JointChannels {
     channels: Vec<Channel>,
 }
 
+/// A line quoted in an error message, shortened if it is long (a frame line
+/// can hold thousands of characters).
+fn quote(line: &str) -> String {
+    const MAX: usize = 40;
+    match line.char_indices().nth(MAX) {
+        Some((cut, _)) => format!("{}...", &line[..cut]),
+        None => line.to_string(),
+    }
+}
+
 fn parse_named(text: &str, name: &str, options: ReadOptions) -> Result<Motion, LineError> {
+    // A UTF-8 byte order mark is not part of the first keyword.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     // Split off the hierarchy: everything before the line starting with MOTION.
     let mut tokens = Vec::new();
     let mut motion_line = None;
     let mut lines = text.split('\n').enumerate();
-    let mut last_line = 0;
+    // The last line holding a token (1 for a blank file), so that "file
+    // ends" errors name a line that has something on it.
+    let mut last_line = 1;
     for (i, line) in lines.by_ref() {
-        last_line = i + 1;
         let mut words = line.split_ascii_whitespace().peekable();
         if words.peek() == Some(&"MOTION") {
             motion_line = Some(i + 1);
+            last_line = i + 1;
             break;
+        }
+        if words.peek().is_some() {
+            last_line = i + 1;
         }
         tokens.extend(words.map(|w| (w, i + 1)));
     }
@@ -155,6 +291,11 @@ fn parse_named(text: &str, name: &str, options: ReadOptions) -> Result<Motion, L
         tokens,
         pos: 0,
         last_line,
+        ends: if motion_line.is_some() {
+            "the hierarchy ends at MOTION"
+        } else {
+            "file ends"
+        },
     };
     let mut joints = Vec::new();
     let mut channels = Vec::new();
@@ -165,6 +306,9 @@ fn parse_named(text: &str, name: &str, options: ReadOptions) -> Result<Motion, L
     }
     parse_joint(&mut toks, None, options.scale, &mut joints, &mut channels)?;
     if let Some((t, l)) = toks.peek() {
+        if motion_line.is_none() {
+            return err(l, format!("expected 'MOTION', found '{t}'"));
+        }
         return err(
             l,
             format!("unexpected '{t}' after the root joint (only one ROOT is supported)"),
@@ -179,42 +323,60 @@ fn parse_named(text: &str, name: &str, options: ReadOptions) -> Result<Motion, L
     })?;
 
     // MOTION header.
-    let mut header = |key: &str| -> Result<(f32, usize), LineError> {
+    let mut last_header_line = motion_line;
+    let mut header = |key: &str| -> Result<(&str, usize), LineError> {
         for (i, line) in lines.by_ref() {
             let l = line.trim();
             if l.is_empty() {
                 continue;
             }
-            let Some(rest) = l.strip_prefix(key) else {
-                return err(i + 1, format!("expected '{key}', found '{l}'"));
+            last_header_line = i + 1;
+            let Some(rest) = strip_words(l, key) else {
+                return err(i + 1, format!("expected '{key}', found '{}'", quote(l)));
             };
-            return Ok((parse_number(rest.trim(), i + 1)?, i + 1));
+            return Ok((rest.trim(), i + 1));
         }
-        err(motion_line, format!("file ends before '{key}'"))
+        err(last_header_line, format!("file ends before '{key}'"))
     };
     let (frames, frames_line) = header("Frames:")?;
-    if frames < 0.0 || frames.fract() != 0.0 {
-        return err(frames_line, format!("frame count {frames} is not a whole number"));
-    }
-    let frames = frames as usize;
+    let frames: usize = match frames.parse() {
+        Ok(n) => n,
+        Err(_) => {
+            return err(
+                frames_line,
+                format!("frame count '{frames}' is not a whole number"),
+            );
+        }
+    };
     let (frame_time, ft_line) = header("Frame Time:")?;
+    let frame_time = parse_number(frame_time, ft_line)?;
     if frame_time <= 0.0 {
         return err(ft_line, format!("frame time {frame_time} must be positive"));
     }
     let mut fps = 1.0 / frame_time;
+    if !fps.is_finite() {
+        return err(ft_line, format!("frame time {frame_time} is too small"));
+    }
     if (fps - fps.round()).abs() < 1e-3 {
         fps = fps.round();
     }
 
     let nj = skeleton.len();
-    let total: usize = channels.iter().map(|c: &JointChannels| c.channels.len()).sum();
-    let mut translations = Vec::with_capacity(frames * nj);
-    let mut rotations = Vec::with_capacity(frames * nj);
+    let total: usize = channels
+        .iter()
+        .map(|c: &JointChannels| c.channels.len())
+        .sum();
+    // Reserve for the declared frames, but no more than the rest of the text
+    // can hold (a frame takes at least two bytes a value), so that a bogus
+    // "Frames:" cannot ask for an impossible allocation.
+    let rest = text.len().saturating_sub(line_start(text, ft_line));
+    let capacity = frames.min(rest / (2 * total).max(1) + 1) * nj;
+    let mut translations = Vec::with_capacity(capacity);
+    let mut rotations = Vec::with_capacity(capacity);
     let mut values = vec![0f32; total];
     let mut read = 0usize;
     let mut end_line = ft_line;
     for (i, line) in lines {
-        end_line = i + 1;
         let mut n = 0;
         for word in line.split_ascii_whitespace() {
             if n < total {
@@ -225,6 +387,7 @@ fn parse_named(text: &str, name: &str, options: ReadOptions) -> Result<Motion, L
         if n == 0 {
             continue;
         }
+        end_line = i + 1;
         if read == frames {
             return err(
                 i + 1,
@@ -316,20 +479,23 @@ fn parse_joint(
                 }
                 seen_channels = true;
                 let (count, cl) = toks.next("a channel count")?;
-                let count: usize = count
-                    .parse()
-                    .ok()
-                    .filter(|&n| n <= 6)
-                    .ok_or_else(|| LineError {
-                        line: cl,
-                        message: format!("channel count '{count}' must be a number from 0 to 6"),
-                    })?;
+                let count: usize =
+                    count
+                        .parse()
+                        .ok()
+                        .filter(|&n| n <= 6)
+                        .ok_or_else(|| LineError {
+                            line: cl,
+                            message: format!(
+                                "channel count '{count}' must be a number from 0 to 6"
+                            ),
+                        })?;
                 let mut list = Vec::with_capacity(count);
                 for k in 0..count {
                     let (c, l) = toks.next("a channel name")?;
                     let Some(ch) = Channel::parse(c) else {
                         return err(
-                            l,
+                            cl,
                             format!(
                                 "CHANNELS declares {count} channels but lists {k} ('{c}' is not a channel)"
                             ),
@@ -359,6 +525,34 @@ fn parse_joint(
         return err(name_line, format!("joint '{name}' has no OFFSET"));
     }
     Ok(())
+}
+
+/// `line` without the leading `key`, whose words may be separated by any
+/// run of blanks ("Frame\tTime:"); `None` if it does not start with it.
+fn strip_words<'a>(line: &'a str, key: &str) -> Option<&'a str> {
+    let mut rest = line;
+    for (i, word) in key.split(' ').enumerate() {
+        if i > 0 {
+            let trimmed = rest.trim_start_matches(|c: char| c.is_ascii_whitespace());
+            if trimmed.len() == rest.len() {
+                return None;
+            }
+            rest = trimmed;
+        }
+        rest = rest.strip_prefix(word)?;
+    }
+    Some(rest)
+}
+
+/// Byte offset of the start of 1-based line `line` (the text length if the
+/// text has fewer lines).
+fn line_start(text: &str, line: usize) -> usize {
+    if line <= 1 {
+        return 0;
+    }
+    text.match_indices('\n')
+        .nth(line - 2)
+        .map_or(text.len(), |(i, _)| i + 1)
 }
 
 fn read_vec3(toks: &mut Tokens<'_>) -> Result<Vec3, LineError> {

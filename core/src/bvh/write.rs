@@ -1,7 +1,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use glam::EulerRot;
+use glam::{DMat3, DQuat, DVec3, Quat};
 
 use crate::{Motion, Result};
 
@@ -11,7 +11,8 @@ use crate::{Motion, Result};
 /// the file back reproduces the world positions.
 pub fn to_string(motion: &Motion) -> String {
     let sk = motion.skeleton();
-    let inv = 1.0 / super::CENTIMETRES_TO_METRES;
+    // 100 exactly (the f32 division rounds away 0.01's representation error).
+    let inv = f64::from(1.0 / super::CENTIMETRES_TO_METRES);
     let has_position: Vec<bool> = (0..sk.len())
         .map(|j| {
             j == 0
@@ -32,12 +33,11 @@ pub fn to_string(motion: &Motion) -> String {
         for j in 0..sk.len() {
             if has_position[j] {
                 for v in t[j].to_array() {
-                    push_value(&mut out, v * inv, &mut first);
+                    push_value(&mut out, f64::from(v) * inv, &mut first);
                 }
             }
-            let (z, x, y) = r[j].to_euler(EulerRot::ZXY);
-            for v in [z, x, y] {
-                push_value(&mut out, v.to_degrees(), &mut first);
+            for v in euler_zxy_degrees(r[j]) {
+                push_value(&mut out, v, &mut first);
             }
         }
         out.push('\n');
@@ -45,25 +45,85 @@ pub fn to_string(motion: &Motion) -> String {
     out
 }
 
-fn push_value(out: &mut String, v: f32, first: &mut bool) {
+/// The Z X Y Euler angles of a rotation in degrees: `q = Rz(z) * Rx(x) *
+/// Ry(y)` (intrinsic, the channel order "Zrotation Xrotation Yrotation").
+///
+/// Computed in f64, and robust near gimbal lock (x near ±90°): x and z come
+/// from well-conditioned matrix entries, and y from what is left of the
+/// rotation once Rz(z) * Rx(x) is taken off, so that an inaccurate z (which
+/// near the lock is only determined together with y) is made up for by y.
+/// (glam's `to_euler(EulerRot::ZXY)` takes z and y each from entries that
+/// vanish at the lock, and in f32 loses centimetres of FK accuracy there.)
+fn euler_zxy_degrees(q: Quat) -> [f64; 3] {
+    let q = DQuat::from_xyzw(q.x.into(), q.y.into(), q.z.into(), q.w.into());
+    let q = if q.length_squared() > 0.0 {
+        q.normalize()
+    } else {
+        DQuat::IDENTITY
+    };
+    let m = DMat3::from_quat(q);
+    // Row r, column c.
+    let e = |r: usize, c: usize| m.col(c)[r];
+    // Rz(z) Rx(x) Ry(y) = [ cz cy - sz sx sy, -sz cx, cz sy + sz sx cy ]
+    //                     [ sz cy + cz sx sy,  cz cx, sz sy - cz sx cy ]
+    //                     [ -cx sy,            sx,    cx cy            ]
+    let cx = e(0, 1).hypot(e(1, 1));
+    let x = e(2, 1).atan2(cx);
+    // On the lock z and y are one degree of freedom: give it all to y.
+    let z = if cx > 1e-9 {
+        (-e(0, 1)).atan2(e(1, 1))
+    } else {
+        0.0
+    };
+    let rest = (DMat3::from_rotation_z(z) * DMat3::from_rotation_x(x)).transpose() * m;
+    // `rest` is Ry(y) = [cy 0 sy; 0 1 0; -sy 0 cy] up to rounding.
+    let r = |r: usize, c: usize| rest.col(c)[r];
+    let y = (r(0, 2) - r(2, 0)).atan2(r(0, 0) + r(2, 2));
+    [z.to_degrees(), x.to_degrees(), y.to_degrees()]
+}
+
+fn push_value(out: &mut String, v: f64, first: &mut bool) {
     if !*first {
         out.push(' ');
     }
     *first = false;
-    // Avoid "-0.000000" so that output does not depend on the sign of zero.
-    let v = if v == 0.0 { 0.0 } else { v };
+    let start = out.len();
     let _ = write!(out, "{v:.6}");
+    // Avoid "-0.000000" so that output does not depend on the sign of values
+    // that round to zero.
+    if out[start..] == *"-0.000000" {
+        out.remove(start);
+    }
 }
 
-fn write_joint(out: &mut String, m: &Motion, j: usize, depth: usize, pos: &[bool], inv: f32) {
+fn push_vec3(out: &mut String, v: DVec3) {
+    let mut first = true;
+    for c in v.to_array() {
+        push_value(out, c, &mut first);
+    }
+}
+
+/// A joint name as one BVH token: whitespace (which would split it) becomes
+/// `_`, and an empty name becomes `joint`.
+fn token(name: &str) -> String {
+    if name.is_empty() {
+        return "joint".into();
+    }
+    name.chars()
+        .map(|c| if c.is_whitespace() { '_' } else { c })
+        .collect()
+}
+
+fn write_joint(out: &mut String, m: &Motion, j: usize, depth: usize, pos: &[bool], inv: f64) {
     let sk = m.skeleton();
     let joint = sk.joint(j);
     let ind = "\t".repeat(depth);
     let kw = if j == 0 { "ROOT" } else { "JOINT" };
-    let _ = writeln!(out, "{ind}{kw} {}", joint.name);
+    let _ = writeln!(out, "{ind}{kw} {}", token(&joint.name));
     let _ = writeln!(out, "{ind}{{");
-    let o = joint.offset * inv;
-    let _ = writeln!(out, "{ind}\tOFFSET {:.6} {:.6} {:.6}", o.x, o.y, o.z);
+    let _ = write!(out, "{ind}\tOFFSET ");
+    push_vec3(out, joint.offset.as_dvec3() * inv);
+    out.push('\n');
     if pos[j] {
         let _ = writeln!(
             out,
@@ -77,10 +137,12 @@ fn write_joint(out: &mut String, m: &Motion, j: usize, depth: usize, pos: &[bool
         write_joint(out, m, c, depth + 1, pos, inv);
     }
     if joint.end_site.is_some() || children.is_empty() {
-        let e = joint.end_site.unwrap_or_default() * inv;
+        let e = joint.end_site.unwrap_or_default().as_dvec3() * inv;
         let _ = writeln!(out, "{ind}\tEnd Site");
         let _ = writeln!(out, "{ind}\t{{");
-        let _ = writeln!(out, "{ind}\t\tOFFSET {:.6} {:.6} {:.6}", e.x, e.y, e.z);
+        let _ = write!(out, "{ind}\t\tOFFSET ");
+        push_vec3(out, e);
+        out.push('\n');
         let _ = writeln!(out, "{ind}\t}}");
     }
     let _ = writeln!(out, "{ind}}}");

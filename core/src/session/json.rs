@@ -1,0 +1,162 @@
+//! The `.fwalk.json` session file: versioned, strict, deterministic.
+//!
+//! Reading happens in three passes so that each kind of mistake gets the
+//! clearest message: the header (`format`, `version`) first, so a file of a
+//! newer version is reported as that and not as a missing field; then the
+//! typed fields (serde names the field and the line); then
+//! [`Session::validate`] for everything a type cannot say (ranges, order,
+//! overlaps), naming the field path.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::model::{Contacts, Metadata, Session, SessionParts, TouchEvent};
+use super::steering::SteeringKey;
+use crate::{Error, Result};
+
+/// The value of the top-level `"format"` field.
+pub const FORMAT: &str = "fingerwalk-session";
+/// The file version this build writes and reads.
+pub const VERSION: u64 = 1;
+/// The conventional file name ending.
+pub const FILE_EXTENSION: &str = ".fwalk.json";
+
+/// Version 1 of the file, field for field. Field order here is the order
+/// in the file; every map is a BTreeMap, so output is byte-identical for
+/// equal sessions.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileV1 {
+    format: String,
+    version: u64,
+    fps: f32,
+    duration_secs: f32,
+    pad_to_ground_scale: f32,
+    style: Option<String>,
+    metadata: Metadata,
+    contacts: Contacts,
+    steering: Vec<SteeringKey>,
+    touch_log: Option<Vec<TouchEvent>>,
+}
+
+/// Only the fields that say what the file is; everything else is ignored
+/// in this first pass.
+#[derive(Deserialize)]
+struct Header {
+    format: Option<serde_json::Value>,
+    version: Option<serde_json::Value>,
+}
+
+impl Session {
+    /// Reads and validates a session file.
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        Self::from_json_str(&text, path)
+    }
+
+    /// Writes the session atomically (a crash never leaves half a file).
+    pub fn save(&self, path: &Path) -> Result<()> {
+        crate::atomic::write(path, self.to_json_string().as_bytes())
+    }
+
+    /// Parses a session from JSON text; `path` only names the source in
+    /// error messages.
+    pub fn from_json_str(text: &str, path: &Path) -> Result<Self> {
+        let header: Header = serde_json::from_str(text).map_err(|e| parse_error(path, &e))?;
+        let format_error = |message: String| Error::SessionFormat {
+            path: path.to_path_buf(),
+            message,
+        };
+        match header.format {
+            None => {
+                return Err(format_error(format!(
+                    "not a fingerwalk session: no \"format\" field (expected \"{FORMAT}\")"
+                )));
+            }
+            Some(serde_json::Value::String(f)) if f == FORMAT => {}
+            Some(other) => {
+                return Err(format_error(format!(
+                    "not a fingerwalk session: \"format\" is {other}, expected \"{FORMAT}\""
+                )));
+            }
+        }
+        match header.version {
+            None => {
+                return Err(format_error(
+                    "no \"version\" field (this build reads version 1)".into(),
+                ));
+            }
+            Some(v) => match v.as_u64() {
+                Some(VERSION) => {}
+                Some(found) => {
+                    return Err(Error::SessionVersion {
+                        path: path.to_path_buf(),
+                        found,
+                        supported: VERSION,
+                    });
+                }
+                None => {
+                    return Err(format_error(format!(
+                        "\"version\" is {v}, expected a whole number (this build reads \
+                         version {VERSION})"
+                    )));
+                }
+            },
+        }
+        let file: FileV1 = serde_json::from_str(text).map_err(|e| parse_error(path, &e))?;
+        Session::from_parts(SessionParts {
+            fps: file.fps,
+            duration_secs: file.duration_secs,
+            pad_to_ground_scale: file.pad_to_ground_scale,
+            style: file.style,
+            metadata: file.metadata,
+            contacts: file.contacts,
+            steering: file.steering,
+            touch_log: file.touch_log,
+        })
+        .map_err(|e| Error::SessionInvalid {
+            path: path.to_path_buf(),
+            field: e.field,
+            message: e.message,
+        })
+    }
+
+    /// The file contents: pretty JSON with a trailing newline. Equal
+    /// sessions give identical bytes.
+    pub fn to_json_string(&self) -> String {
+        let file = FileV1 {
+            format: FORMAT.to_owned(),
+            version: VERSION,
+            fps: self.fps,
+            duration_secs: self.duration_secs,
+            pad_to_ground_scale: self.pad_to_ground_scale,
+            style: self.style.clone(),
+            metadata: self.metadata.clone(),
+            contacts: self.contacts.clone(),
+            steering: self.steering.keys().to_vec(),
+            touch_log: self.touch_log.clone(),
+        };
+        // Plain structs with string keys and finite floats (a session is
+        // always valid) cannot fail to serialize.
+        let mut text = serde_json::to_string_pretty(&file)
+            .expect("serializing plain session structs cannot fail");
+        text.push('\n');
+        text
+    }
+}
+
+/// serde_json's message names the field; its Display appends " at line L
+/// column C", which we split into our `path:line:` form.
+fn parse_error(path: &Path, e: &serde_json::Error) -> Error {
+    let full = e.to_string();
+    let message = match full.rfind(" at line ") {
+        Some(i) if e.line() > 0 => format!("{} (column {})", &full[..i], e.column()),
+        _ => full,
+    };
+    Error::Parse {
+        path: path.to_path_buf(),
+        line: e.line(),
+        message,
+    }
+}

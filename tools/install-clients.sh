@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# Installs the real clients the tests check exported files against:
+#   - Blender (Debian package `blender`) with python3-numpy, for its glTF importer;
+#   - the Khronos glTF-Validator (npm `gltf-validator`) in tools/validator.
+# Idempotent: does nothing that is already done. Needs no stdin.
+set -euo pipefail
+
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+
+sudo_if_needed() {
+    if [ "$(id -u)" -eq 0 ]; then
+        "$@"
+    elif command -v sudo >/dev/null 2>&1; then
+        sudo -n "$@"
+    else
+        echo "install-clients: need root (or sudo) to run: $*" >&2
+        return 1
+    fi
+}
+
+# Blender uses the system Python (not any pyenv or venv on PATH), so ask dpkg.
+have_numpy() {
+    dpkg -s python3-numpy >/dev/null 2>&1
+}
+
+if ! command -v blender >/dev/null 2>&1 || ! have_numpy; then
+    export DEBIAN_FRONTEND=noninteractive
+    echo "install-clients: installing blender and python3-numpy with apt-get"
+    sudo_if_needed apt-get update </dev/null
+    sudo_if_needed apt-get install -y --no-install-recommends blender python3-numpy </dev/null
+else
+    echo "install-clients: blender and python3-numpy already installed"
+fi
+
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+    echo "install-clients: node and npm are needed for the glTF validator (apt-get install nodejs npm)" >&2
+    exit 1
+fi
+
+if [ ! -d "$here/validator/node_modules/gltf-validator" ]; then
+    echo "install-clients: installing the glTF validator in tools/validator"
+    cd "$here/validator"
+    if [ -f package-lock.json ]; then
+        npm ci --no-audit --no-fund
+    else
+        npm install --no-audit --no-fund
+    fi
+else
+    echo "install-clients: tools/validator/node_modules already installed"
+fi

@@ -1,0 +1,309 @@
+"""Train the movement and pose networks on a `fingerwalk dataset` file.
+
+    python -m training.train --data DATA --out models/ [--minutes 45]
+
+Both networks train together on rollouts: each window of a few seconds is
+run step by step with the networks' own predictions fed back (after a
+teacher-forced warm-up that fades out over the first part of training), with
+finger-like noise on the inputs. Loss (paper-notes.md):
+    L = w1 L_r + w2 L_FK + w3 L_d + w4 L_c + w5 L_ct
+Checkpoints and a CSV log are written to OUT as training goes, so a stopped
+run loses little (`--resume` continues from the checkpoint).
+"""
+
+import argparse
+import csv
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from . import export as export_mod
+from .data import Dataset
+from .model import (CONTACT_DIM, LOOKAHEAD, MAX_TURN, ForwardKinematics, MovementNet, PoseNet,
+                    param_count)
+
+DM = 10.0  # positions in the losses are in decimetres, so their scale matches L_r
+
+
+def parse_args(argv=None):
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--data", required=True, help="dataset file from `fingerwalk dataset` (.safetensors)")
+    p.add_argument("--out", required=True, help="output folder (models/)")
+    p.add_argument("--minutes", type=float, default=45.0, help="training time budget")
+    p.add_argument("--max-steps", type=int, default=0, help="stop after this many steps (0 = time only)")
+    p.add_argument("--batch", type=int, default=32)
+    p.add_argument("--window", type=int, default=60, help="frames per rollout window")
+    p.add_argument("--warmup-frames", type=int, default=8, help="teacher-forced frames at the start of a window")
+    p.add_argument("--lr", type=float, default=1e-3)
+    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--hidden", type=int, default=256)
+    p.add_argument("--experts", type=int, default=8)
+    p.add_argument("--no-contact-losses", action="store_true", help="ablation: w4 = w5 = 0")
+    p.add_argument("--resume", action="store_true")
+    p.add_argument("--val-every", type=int, default=200)
+    p.add_argument("--name", default="fingerwalk-default")
+    return p.parse_args(argv)
+
+
+WEIGHTS = {"r": 1.0, "fk": 1.0, "d": 0.1, "c": 2.0, "ct": 2.0}
+
+
+def wrap(a):
+    return torch.atan2(torch.sin(a), torch.cos(a))
+
+
+def from_pad(pad):
+    """[..., 2] pad (x right, y forward) -> [..., 2] character (x left, z forward)."""
+    return torch.stack([-pad[..., 0], pad[..., 1]], dim=-1)
+
+
+def carry(p_xz, rd):
+    """Points [B, 2] (x, z) of the frame t+1 into the frame t through the
+    root motion rd [B, 3] = (dx, dz, dyaw): p_t = Ry(dyaw) p + d."""
+    c, s = torch.cos(rd[:, 2]), torch.sin(rd[:, 2])
+    x, z = p_xz[:, 0], p_xz[:, 1]
+    # Ry(a) maps (x, z) to (x cos a + z sin a, -x sin a + z cos a).
+    return torch.stack([x * c + z * s + rd[:, 0], -x * s + z * c + rd[:, 1]], dim=1)
+
+
+def jitter_contacts(contact, rng):
+    """Contact timing noise like a finger's: each foot's contacts grow or
+    shrink by one frame, independently per window."""
+    out = contact.copy()
+    B, T, _ = contact.shape
+    for b in range(B):
+        for k in range(2):
+            r = rng.random()
+            c = contact[b, :, k]
+            if r < 0.25:  # dilate
+                out[b, 1:, k] = np.maximum(out[b, 1:, k], c[:-1])
+            elif r < 0.5:  # erode
+                out[b, 1:, k] = np.minimum(out[b, 1:, k], c[:-1])
+    return out
+
+
+class Trainer:
+    def __init__(self, args, ds):
+        self.args, self.ds = args, ds
+        t = ds.t
+        self.S = ds.n_styles
+        self.D = ds.state_dim
+        self.J = ds.n_joints
+        self.move = MovementNet(self.S, t["root_delta_mean"], t["root_delta_std"], t["foot_pad_std"].tolist())
+        self.pose = PoseNet(self.S, t["state_mean"], t["state_std"], t["foot_pad_std"].tolist(),
+                            t["root_delta_mean"], t["root_delta_std"], experts=args.experts, hidden=args.hidden)
+        self.fk = ForwardKinematics(t["parents"], t["offsets"])
+        feet = ds.meta["feet"]
+        self.ankles, self.toes = feet["ankles"], feet["toes"]
+        names = ds.meta["state"]["joints"]
+        def find(*cands):
+            for c in cands:
+                if c in names:
+                    return names.index(c)
+            raise SystemExit(f"no joint among {cands} in the dataset")
+        self.facing_joints = (find("UpperLeg_L"), find("UpperLeg_R"), find("UpperArm_L"), find("UpperArm_R"))
+        self.opt = torch.optim.AdamW(list(self.move.parameters()) + list(self.pose.parameters()), lr=args.lr,
+                                     weight_decay=1e-4)
+        self.step = 0
+        self.elapsed = 0.0
+
+    def style_onehot(self, style, drop_rng=None):
+        s = torch.as_tensor(style)
+        if drop_rng is not None:
+            drop = torch.as_tensor(drop_rng.random(len(style)) < 0.2)
+            s = torch.where(drop, torch.zeros_like(s), s)
+        return torch.nn.functional.one_hot(s, self.S).float()
+
+    def contact_input(self, contact, pad):
+        """[B, 2] flags and [B, 4] pads -> [B, 6] with pads zeroed off-contact."""
+        mask = contact.repeat_interleave(2, dim=1)
+        return torch.cat([contact, pad * mask], dim=1)
+
+    def foot_points(self, pos):
+        """[B, J, 3] -> [B, 2, 2] (x, z) of the mid-foot of each foot."""
+        pts = [(pos[:, a] + pos[:, t]) * 0.5 for a, t in zip(self.ankles, self.toes)]
+        return torch.stack([p[:, [0, 2]] for p in pts], dim=1)
+
+    def rollout(self, w, rng, teacher_p, train=True):
+        """Runs one batch of windows; returns the loss terms (means)."""
+        a = self.args
+        B, T1 = w["state"].shape[:2]
+        T = T1 - 1
+        state = torch.as_tensor(w["state"])
+        rd_true = torch.as_tensor(w["root_delta"])
+        contact_clean = torch.as_tensor(w["contact"])
+        pad_clean = torch.as_tensor(w["foot_pad"])
+        yaw = torch.as_tensor(w["yaw"])
+        yaw_ahead = torch.as_tensor(self.ds.t["yaw"][np.minimum(w["idx"] + LOOKAHEAD, w["clip_end"][:, None])])
+        if train:
+            contact_in = torch.as_tensor(jitter_contacts(w["contact"], rng))
+            scale = torch.as_tensor(rng.uniform(0.9, 1.1, size=(B, 1, 1)).astype(np.float32))
+            pad_in = pad_clean * scale + torch.as_tensor(rng.normal(0, 0.01, size=pad_clean.shape).astype(np.float32))
+        else:
+            contact_in, pad_in = contact_clean, pad_clean
+        style = self.style_onehot(w["style"], rng if train else None)
+        h_m = torch.zeros(2, B, self.move.hidden)
+        h_g = torch.zeros(1, B, self.pose.gate_hidden)
+        s = state[:, 0]
+        rd_prev = rd_true[:, 0]
+        yaw_p = yaw[:, 0]
+        preds_s, preds_rd, preds_yaw = [], [], []
+        for t in range(T):
+            warm = t < a.warmup_frames
+            c_in = self.contact_input(contact_in[:, t + 1], pad_in[:, t + 1].reshape(B, 4))
+            rel = wrap(yaw_ahead[:, t] - yaw_p).clamp(-MAX_TURN, MAX_TURN)
+            target = torch.stack([torch.sin(rel), torch.cos(rel)], dim=1)
+            x_m = torch.cat([rd_prev, c_in, target, style], dim=1)
+            rd, h_m = self.move(x_m, h_m)
+            x_g = torch.cat([c_in, style], dim=1)
+            x_p = torch.cat([c_in, target, s, style, rd], dim=1)
+            s_next, h_g, _ = self.pose(x_g, h_g, x_p)
+            if not warm:
+                preds_s.append(s_next)
+                preds_rd.append(rd)
+                preds_yaw.append(yaw_p)
+            # Feed back: the prediction, or the truth (teacher forcing).
+            use_true = warm or (train and rng.random() < teacher_p)
+            if use_true:
+                s = state[:, t + 1]
+                rd_prev = rd_true[:, t]
+                yaw_p = yaw[:, t + 1]
+            else:
+                s = s_next
+                rd_prev = rd
+                yaw_p = yaw_p + rd[:, 2]
+        # The losses, over all predicted steps at once (they do not feed the
+        # rollout, so they need not be computed inside the loop).
+        w0 = a.warmup_frames
+        n = len(preds_s)
+        flat = lambda x: x.reshape(B * n, *x.shape[2:])
+        s_pred = torch.stack(preds_s, 1).reshape(B * n, -1)
+        rd = torch.stack(preds_rd, 1).reshape(B * n, 3)
+        yaw_p = torch.stack(preds_yaw, 1).reshape(B * n)
+        s_true = flat(state[:, w0 + 1 : w0 + 1 + n])
+        terms = {}
+        nz = self.pose.state
+        terms["r"] = ((nz(s_pred) - nz(s_true)) ** 2).mean() \
+            + ((self.move.rd(rd) - self.move.rd(flat(rd_true[:, w0 : w0 + n]))) ** 2).mean()
+        pos = self.fk(s_pred, self.J)
+        pos_true = s_true[:, 6 * self.J : 9 * self.J].reshape(-1, self.J, 3)
+        terms["fk"] = (((pos - pos_true) * DM) ** 2).mean()
+        # Facing of the predicted pose against the target (frame t+1).
+        ul, ur, al, ar = self.facing_joints
+        across = (pos[:, ul] - pos[:, ur]) + (pos[:, al] - pos[:, ar])
+        fwd = torch.stack([-across[:, 2], across[:, 0]], dim=1)  # across x up -> (x, z)
+        fwd = fwd / fwd.norm(dim=1, keepdim=True).clamp_min(1e-6)
+        want = wrap(flat(yaw[:, w0 + 1 : w0 + 1 + n]) - (yaw_p + rd[:, 2]))
+        terms["d"] = ((fwd[:, 0] - torch.sin(want)) ** 2 + (fwd[:, 1] - torch.cos(want)) ** 2).mean()
+        # Anti-sliding: feet in contact at t and t+1 stay put.
+        both = flat(contact_clean[:, w0 : w0 + n] * contact_clean[:, w0 + 1 : w0 + 1 + n])
+        feet_next = self.foot_points(pos)
+        pad_t = from_pad(flat(pad_clean[:, w0 : w0 + n]).reshape(-1, 2, 2))
+        pad_t1 = from_pad(flat(pad_clean[:, w0 + 1 : w0 + 1 + n]).reshape(-1, 2, 2))
+        lc, lct = 0.0, 0.0
+        for k in range(2):
+            lc = lc + (both[:, k] * (((carry(feet_next[:, k], rd) - pad_t[:, k]) * DM) ** 2).sum(1)).mean()
+            lct = lct + (both[:, k] * (((carry(pad_t1[:, k], rd) - pad_t[:, k]) * DM) ** 2).sum(1)).mean()
+        terms["c"] = lc
+        terms["ct"] = lct
+        return terms
+
+    def total(self, terms):
+        w = dict(WEIGHTS)
+        if self.args.no_contact_losses:
+            w["c"] = w["ct"] = 0.0
+        return sum(w[k] * terms[k] for k in w)
+
+    def state_dict(self):
+        return {"move": self.move.state_dict(), "pose": self.pose.state_dict(), "opt": self.opt.state_dict(),
+                "step": self.step, "elapsed": self.elapsed}
+
+    def load(self, d):
+        self.move.load_state_dict(d["move"])
+        self.pose.load_state_dict(d["pose"])
+        self.opt.load_state_dict(d["opt"])
+        self.step, self.elapsed = d["step"], d["elapsed"]
+
+
+def main(argv=None):
+    a = parse_args(argv)
+    torch.set_num_threads(a.threads)
+    torch.manual_seed(a.seed)
+    rng = np.random.default_rng(a.seed)
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    ds = Dataset(a.data)
+    tr = Trainer(a, ds)
+    ckpt = out / "checkpoint.pt"
+    log_path = out / "train_log.csv"
+    if a.resume and ckpt.exists():
+        tr.load(torch.load(ckpt, weights_only=False))
+        print(f"resumed at step {tr.step}")
+    elif log_path.exists():
+        log_path.unlink()
+    train_clips, val_clips = ds.clips(False), ds.clips(True) or ds.clips(False)
+    print(f"data: {len(train_clips)} train clips, {len(val_clips)} val clips, state dim {ds.state_dim}, "
+          f"{ds.n_styles} styles (incl. none)")
+    print(f"parameters: movement {param_count(tr.move):,}, pose {param_count(tr.pose):,}")
+    budget = a.minutes * 60.0
+    val_rng = np.random.default_rng(12345)
+    val_batch = ds.windows(val_clips, a.window, 64, val_rng)
+    new_log = not log_path.exists()
+    log = open(log_path, "a", newline="")
+    writer = csv.writer(log)
+    if new_log:
+        writer.writerow(["step", "minutes", "split", "total"] + list(WEIGHTS))
+    t0 = time.time() - tr.elapsed
+    sched = torch.optim.lr_scheduler.LambdaLR(tr.opt, lambda s: 1.0)
+    last_print = 0.0
+    while True:
+        elapsed = time.time() - t0
+        frac = min(elapsed / budget, 1.0) if budget > 0 else 1.0
+        if (a.max_steps and tr.step >= a.max_steps) or (not a.max_steps and elapsed >= budget):
+            break
+        # Teacher forcing fades out over the first 30% of the budget; the
+        # learning rate follows a cosine down to 5%.
+        teacher_p = max(0.0, 1.0 - frac / 0.3)
+        for g in tr.opt.param_groups:
+            g["lr"] = a.lr * (0.05 + 0.95 * 0.5 * (1 + math.cos(math.pi * frac)))
+        w = ds.windows(train_clips, a.window, a.batch, rng)
+        terms = tr.rollout(w, rng, teacher_p, train=True)
+        loss = tr.total(terms)
+        tr.opt.zero_grad()
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(list(tr.move.parameters()) + list(tr.pose.parameters()), 1.0)
+        tr.opt.step()
+        tr.step += 1
+        tr.elapsed = time.time() - t0
+        writer.writerow([tr.step, f"{tr.elapsed / 60:.3f}", "train", f"{float(loss.detach()):.5f}"] +
+                        [f"{float(terms[k]):.5f}" for k in WEIGHTS])
+        if tr.step % a.val_every == 0 or tr.step == 1:
+            with torch.no_grad():
+                vt = tr.rollout(val_batch, rng, 0.0, train=False)
+            vl = tr.total(vt)
+            writer.writerow([tr.step, f"{tr.elapsed / 60:.3f}", "val", f"{float(vl):.5f}"] +
+                            [f"{float(vt[k]):.5f}" for k in WEIGHTS])
+            log.flush()
+            torch.save(tr.state_dict(), ckpt)
+            print(f"step {tr.step} {tr.elapsed / 60:.1f} min  train {float(loss):.4f}  val {float(vl):.4f}  "
+                  + "  ".join(f"{k}={float(vt[k]):.4f}" for k in WEIGHTS) + f"  tf={teacher_p:.2f}", flush=True)
+        elif time.time() - last_print > 60:
+            last_print = time.time()
+            print(f"step {tr.step} {tr.elapsed / 60:.1f} min  train {float(loss):.4f}  tf={teacher_p:.2f}", flush=True)
+    log.close()
+    torch.save(tr.state_dict(), ckpt)
+    settings = {k: v for k, v in vars(a).items()}
+    settings["weights"] = dict(WEIGHTS)
+    if a.no_contact_losses:
+        settings["weights"]["c"] = settings["weights"]["ct"] = 0.0
+    export_mod.export(tr, ds, out, settings)
+    print(f"done: {tr.step} steps in {tr.elapsed / 60:.1f} min -> {out}")
+
+
+if __name__ == "__main__":
+    main()
