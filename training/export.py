@@ -94,6 +94,11 @@ def export(tr, ds, out, settings):
     (out / "check.json").write_text(json.dumps({"max_abs_diff_onnxruntime": worst, "frames": checks}) + "\n")
 
     meta = ds.meta
+    # The pose synthesis starts from: the first frame of the training clip
+    # that starts most still (a standing pose from the data itself).
+    starts = [int(ds.clip_start[c]) for c in ds.clips(False)]
+    speed = [float(np.abs(ds.t["root_delta"][s, :2]).sum()) for s in starts]
+    s0 = starts[int(np.argmin(speed))]
     metadata = {
         "format": "fingerwalk-model",
         "feature_version": FEATURE_VERSION,
@@ -103,6 +108,8 @@ def export(tr, ds, out, settings):
         "lookahead_frames": LOOKAHEAD,
         "max_turn_rad": MAX_TURN,
         "styles": meta["styles"],
+        "initial_state": ds.t["state"][s0].tolist(),
+        "initial_state_note": "state of the first frame of the training clip that starts most still",
         "style_note": meta["style_note"],
         "state": meta["state"],
         "skeleton": meta["skeleton"],

@@ -264,7 +264,9 @@ def main(argv=None):
     while True:
         elapsed = time.time() - t0
         frac = min(elapsed / budget, 1.0) if budget > 0 else 1.0
-        if (a.max_steps and tr.step >= a.max_steps) or (not a.max_steps and elapsed >= budget):
+        if a.max_steps:
+            frac = max(frac, tr.step / a.max_steps)
+        if (a.max_steps and tr.step >= a.max_steps) or elapsed >= budget:
             break
         # Teacher forcing fades out over the first 30% of the budget; the
         # learning rate follows a cosine down to 5%.

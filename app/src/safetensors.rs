@@ -30,7 +30,11 @@ impl Tensors {
             .insert(name.to_string(), (shape.to_vec(), Data::I32(data)));
     }
 
-    pub fn write(&self, w: &mut impl Write, metadata: &BTreeMap<String, String>) -> std::io::Result<()> {
+    pub fn write(
+        &self,
+        w: &mut impl Write,
+        metadata: &BTreeMap<String, String>,
+    ) -> std::io::Result<()> {
         let mut header = serde_json::Map::new();
         if !metadata.is_empty() {
             header.insert("__metadata__".into(), serde_json::to_value(metadata)?);

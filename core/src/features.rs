@@ -321,7 +321,7 @@ pub fn detect_contacts(s: &FootSignals, p: &ContactParams) -> Vec<bool> {
     let n = s.ankle_height_m.len();
     let mut out = vec![false; n];
     let mut on = false;
-    for i in 0..n {
+    for (i, flag) in out.iter_mut().enumerate() {
         let ah = s.ankle_height_m[i] - s.ankle_floor_m;
         let th = s.toe_height_m[i] - s.toe_floor_m;
         let (av, tv) = (s.ankle_speed_m_per_s[i], s.toe_speed_m_per_s[i]);
@@ -330,7 +330,7 @@ pub fn detect_contacts(s: &FootSignals, p: &ContactParams) -> Vec<bool> {
         let stay = (ah < p.off_height_m && av < p.off_speed_m_per_s)
             || (th < p.off_height_m && tv < p.off_speed_m_per_s);
         on = if on { stay } else { enter };
-        out[i] = on;
+        *flag = on;
     }
     // Fill short gaps, then drop short contacts.
     for (start, end) in runs(&out, false) {

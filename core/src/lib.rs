@@ -6,15 +6,19 @@
 
 pub mod atomic;
 pub mod bvh;
+pub mod compare;
 mod error;
 pub mod features;
 pub mod generator;
 pub mod labels;
+pub mod metrics;
+pub mod mocap_session;
 pub mod motion;
 pub mod pose;
 pub mod rig;
 pub mod session;
 pub mod skeleton;
+pub mod synth;
 pub mod transform;
 
 pub use error::{Error, Result};

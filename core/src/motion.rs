@@ -32,7 +32,7 @@ impl Motion {
         if !(fps.is_finite() && fps > 0.0) {
             return Err(Error::Motion(format!("fps must be positive, got {fps}")));
         }
-        if translations.len() != rotations.len() || translations.len() % joints != 0 {
+        if translations.len() != rotations.len() || !translations.len().is_multiple_of(joints) {
             return Err(Error::Motion(format!(
                 "{} translations and {} rotations do not make whole frames of {joints} joints",
                 translations.len(),

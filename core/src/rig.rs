@@ -16,27 +16,7 @@ pub struct Rig {
     pub shoulders: [usize; 2],
 }
 
-/// The two feet, in the order used everywhere (index 0 = left).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Foot {
-    Left = 0,
-    Right = 1,
-}
-
-impl Foot {
-    pub const BOTH: [Foot; 2] = [Foot::Left, Foot::Right];
-
-    pub fn index(self) -> usize {
-        self as usize
-    }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Foot::Left => "left",
-            Foot::Right => "right",
-        }
-    }
-}
+pub use crate::session::Foot;
 
 fn find(sk: &Skeleton, candidates: &[&str]) -> Option<usize> {
     candidates.iter().find_map(|c| {

@@ -33,15 +33,26 @@ pub fn build(skeleton: &Skeleton, bind_world: &[Vec3]) -> BodyMesh {
         if p == 0 && placeholder_root {
             continue;
         }
-        let grand = skeleton.parent(p).filter(|&g| !(g == 0 && placeholder_root));
+        let grand = skeleton
+            .parent(p)
+            .filter(|&g| !(g == 0 && placeholder_root));
         add_bone(&mut mesh, bind_world[p], bind_world[c], p, Some(c), grand);
     }
     for (j, joint) in skeleton.joints().iter().enumerate() {
         if let Some(end) = joint.end_site {
-            let parent = skeleton.parent(j).filter(|&g| !(g == 0 && placeholder_root));
+            let parent = skeleton
+                .parent(j)
+                .filter(|&g| !(g == 0 && placeholder_root));
             // End-site offsets are in the joint's frame; in the bind pose
             // (no rotation) that is the world frame.
-            add_bone(&mut mesh, bind_world[j], bind_world[j] + end, j, None, parent);
+            add_bone(
+                &mut mesh,
+                bind_world[j],
+                bind_world[j] + end,
+                j,
+                None,
+                parent,
+            );
         }
     }
     mesh
@@ -72,8 +83,16 @@ fn add_bone(
     let rot = Quat::from_rotation_arc(Vec3::Y, dir);
     let base = mesh.positions.len() as u32;
     let mut push = |p: Vec3, n: Vec3, s: f32| {
-        let w_tip = if tip.is_some() { 0.5 * smoothstep(0.6, 1.0, s) } else { 0.0 };
-        let w_before = if before.is_some() { 0.5 * (1.0 - smoothstep(0.0, 0.4, s)) } else { 0.0 };
+        let w_tip = if tip.is_some() {
+            0.5 * smoothstep(0.6, 1.0, s)
+        } else {
+            0.0
+        };
+        let w_before = if before.is_some() {
+            0.5 * (1.0 - smoothstep(0.0, 0.4, s))
+        } else {
+            0.0
+        };
         let w_owner = 1.0 - w_tip - w_before;
         let mut joints = [owner as u16, 0, 0, 0];
         let mut weights = [w_owner, 0.0, 0.0, 0.0];
@@ -111,14 +130,20 @@ fn add_bone(
     let ring = |r: usize, k: usize| base + (r * SIDES + k % SIDES) as u32;
     for r in 0..RINGS - 1 {
         for k in 0..SIDES {
-            let (i0, i1, i2, i3) = (ring(r, k), ring(r, k + 1), ring(r + 1, k), ring(r + 1, k + 1));
+            let (i0, i1, i2, i3) = (
+                ring(r, k),
+                ring(r, k + 1),
+                ring(r + 1, k),
+                ring(r + 1, k + 1),
+            );
             mesh.indices.extend_from_slice(&[i0, i2, i1, i1, i2, i3]);
         }
     }
     let cap_a = base + (RINGS * SIDES) as u32;
     let cap_b = cap_a + 1;
     for k in 0..SIDES {
-        mesh.indices.extend_from_slice(&[cap_a, ring(0, k), ring(0, k + 1)]);
+        mesh.indices
+            .extend_from_slice(&[cap_a, ring(0, k), ring(0, k + 1)]);
         mesh.indices
             .extend_from_slice(&[cap_b, ring(RINGS - 1, k + 1), ring(RINGS - 1, k)]);
     }

@@ -64,7 +64,11 @@ fn from_document(doc: &gltf::Document, buffers: &[Vec<u8>], name: &str) -> Resul
     // Joint set: the first skin's joints, else every node without a mesh.
     let joint_set: Vec<usize> = match doc.skins().next() {
         Some(skin) => skin.joints().map(|j| j.index()).collect(),
-        None => nodes.iter().filter(|n| n.mesh().is_none()).map(|n| n.index()).collect(),
+        None => nodes
+            .iter()
+            .filter(|n| n.mesh().is_none())
+            .map(|n| n.index())
+            .collect(),
     };
     if joint_set.is_empty() {
         return Err("no joints (no skin and no nodes)".into());
@@ -78,12 +82,19 @@ fn from_document(doc: &gltf::Document, buffers: &[Vec<u8>], name: &str) -> Resul
         .filter(|&j| parent[j].is_none_or(|p| !in_set(p)))
         .collect();
     if roots.len() != 1 {
-        return Err(format!("the joints have {} roots; one is needed", roots.len()));
+        return Err(format!(
+            "the joints have {} roots; one is needed",
+            roots.len()
+        ));
     }
     let mut stack = vec![roots[0]];
     while let Some(j) = stack.pop() {
         order.push(j);
-        let kids: Vec<usize> = nodes[j].children().map(|c| c.index()).filter(|&c| in_set(c)).collect();
+        let kids: Vec<usize> = nodes[j]
+            .children()
+            .map(|c| c.index())
+            .filter(|&c| in_set(c))
+            .collect();
         stack.extend(kids.into_iter().rev());
     }
     let index_of = |node: usize| order.iter().position(|&o| o == node);
@@ -112,7 +123,11 @@ fn from_document(doc: &gltf::Document, buffers: &[Vec<u8>], name: &str) -> Resul
     // Key times: those of the channel with the most keys.
     let mut times: Vec<f32> = Vec::new();
     for ch in anim.channels() {
-        let t: Vec<f32> = ch.reader(get).read_inputs().ok_or("a channel has no input")?.collect();
+        let t: Vec<f32> = ch
+            .reader(get)
+            .read_inputs()
+            .ok_or("a channel has no input")?
+            .collect();
         if t.len() > times.len() {
             times = t;
         }
@@ -123,16 +138,25 @@ fn from_document(doc: &gltf::Document, buffers: &[Vec<u8>], name: &str) -> Resul
     let frames = times.len();
     let fps = if frames > 1 {
         let f = (frames - 1) as f32 / (times[frames - 1] - times[0]);
-        if (f - f.round()).abs() < 1e-3 { f.round() } else { f }
+        if (f - f.round()).abs() < 1e-3 {
+            f.round()
+        } else {
+            f
+        }
     } else {
         30.0
     };
     let mut translations: Vec<Vec3> = (0..frames).flat_map(|_| rest_t.iter().copied()).collect();
     let mut rotations: Vec<Quat> = (0..frames).flat_map(|_| rest_r.iter().copied()).collect();
     for ch in anim.channels() {
-        let Some(j) = index_of(ch.target().node().index()) else { continue };
+        let Some(j) = index_of(ch.target().node().index()) else {
+            continue;
+        };
         let reader = ch.reader(get);
-        let input: Vec<f32> = reader.read_inputs().ok_or("a channel has no input")?.collect();
+        let input: Vec<f32> = reader
+            .read_inputs()
+            .ok_or("a channel has no input")?
+            .collect();
         match reader.read_outputs().ok_or("a channel has no output")? {
             gltf::animation::util::ReadOutputs::Translations(it) => {
                 let v: Vec<Vec3> = it.map(Vec3::from).collect();
@@ -141,7 +165,10 @@ fn from_document(doc: &gltf::Document, buffers: &[Vec<u8>], name: &str) -> Resul
                 }
             }
             gltf::animation::util::ReadOutputs::Rotations(it) => {
-                let v: Vec<Quat> = it.into_f32().map(|q| Quat::from_array(q).normalize()).collect();
+                let v: Vec<Quat> = it
+                    .into_f32()
+                    .map(|q| Quat::from_array(q).normalize())
+                    .collect();
                 for (f, &t) in times.iter().enumerate() {
                     rotations[f * nj + j] = sample(&input, &v, t, |a, b, s| a.slerp(b, s))?;
                 }
@@ -154,9 +181,16 @@ fn from_document(doc: &gltf::Document, buffers: &[Vec<u8>], name: &str) -> Resul
 }
 
 /// Linear sampling of keyed values at time `t` (clamped at the ends).
-fn sample<T: Copy>(input: &[f32], values: &[T], t: f32, lerp: impl Fn(T, T, f32) -> T) -> Result<T, String> {
+fn sample<T: Copy>(
+    input: &[f32],
+    values: &[T],
+    t: f32,
+    lerp: impl Fn(T, T, f32) -> T,
+) -> Result<T, String> {
     if input.is_empty() || values.len() < input.len() {
-        return Err("a sampler has fewer outputs than inputs (only LINEAR and STEP are supported)".into());
+        return Err(
+            "a sampler has fewer outputs than inputs (only LINEAR and STEP are supported)".into(),
+        );
     }
     let i = input.partition_point(|&x| x <= t);
     if i == 0 {

@@ -107,8 +107,12 @@ struct Builder {
 }
 
 impl Builder {
-    fn view(&mut self, bytes: &[u8], target: Option<json::buffer::Target>) -> json::Index<json::buffer::View> {
-        while self.bin.len() % 4 != 0 {
+    fn view(
+        &mut self,
+        bytes: &[u8],
+        target: Option<json::buffer::Target>,
+    ) -> json::Index<json::buffer::View> {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         let offset = self.bin.len();
@@ -258,10 +262,8 @@ fn build(motion: &Motion, bin_uri: Option<&str>) -> Result<(json::Root, Vec<u8>)
 
     // Joint nodes: index i is joint i.
     for (j, joint) in sk.joints().iter().enumerate() {
-        let children: Vec<json::Index<json::Node>> = sk
-            .children(j)
-            .map(|c| json::Index::new(c as u32))
-            .collect();
+        let children: Vec<json::Index<json::Node>> =
+            sk.children(j).map(|c| json::Index::new(c as u32)).collect();
         let t = rest_t[j];
         b.root.push(json::Node {
             children: (!children.is_empty()).then_some(children),
@@ -277,20 +279,46 @@ fn build(motion: &Motion, bin_uri: Option<&str>) -> Result<(json::Root, Vec<u8>)
     let mesh_index = if mesh.positions.is_empty() {
         None
     } else {
-        let positions = b.floats(&vec3s(&mesh.positions), Type::Vec3, Some(Target::ArrayBuffer), true);
-        let normals = b.floats(&vec3s(&mesh.normals), Type::Vec3, Some(Target::ArrayBuffer), false);
+        let positions = b.floats(
+            &vec3s(&mesh.positions),
+            Type::Vec3,
+            Some(Target::ArrayBuffer),
+            true,
+        );
+        let normals = b.floats(
+            &vec3s(&mesh.normals),
+            Type::Vec3,
+            Some(Target::ArrayBuffer),
+            false,
+        );
         let joint_bytes: Vec<u8> = mesh
             .joints
             .iter()
             .flat_map(|j| j.iter().flat_map(|v| v.to_le_bytes()))
             .collect();
         let jv = b.view(&joint_bytes, Some(Target::ArrayBuffer));
-        let joints = b.accessor(jv, 0, mesh.joints.len(), ComponentType::U16, Type::Vec4, None, false);
+        let joints = b.accessor(
+            jv,
+            0,
+            mesh.joints.len(),
+            ComponentType::U16,
+            Type::Vec4,
+            None,
+            false,
+        );
         let weights: Vec<f32> = mesh.weights.iter().flat_map(|w| *w).collect();
         let weights = b.floats(&weights, Type::Vec4, Some(Target::ArrayBuffer), false);
         let index_bytes: Vec<u8> = mesh.indices.iter().flat_map(|i| i.to_le_bytes()).collect();
         let iv = b.view(&index_bytes, Some(Target::ElementArrayBuffer));
-        let indices = b.accessor(iv, 0, mesh.indices.len(), ComponentType::U32, Type::Scalar, None, false);
+        let indices = b.accessor(
+            iv,
+            0,
+            mesh.indices.len(),
+            ComponentType::U32,
+            Type::Scalar,
+            None,
+            false,
+        );
         let material = b.root.push(json::Material {
             name: Some("Body".into()),
             pbr_metallic_roughness: json::material::PbrMetallicRoughness {
@@ -377,8 +405,8 @@ fn build(motion: &Motion, bin_uri: Option<&str>) -> Result<(json::Root, Vec<u8>)
             extras: Default::default(),
         });
     };
-    for j in 0..nj {
-        if animated_t[j] {
+    for (j, &animated) in animated_t.iter().enumerate() {
+        if animated {
             let t: Vec<Vec3> = (0..frames).map(|f| motion.translations(f)[j]).collect();
             let out = b.floats(&vec3s(&t), Type::Vec3, None, false);
             add_channel(j, json::animation::Property::Translation, out);
@@ -402,7 +430,7 @@ fn build(motion: &Motion, bin_uri: Option<&str>) -> Result<(json::Root, Vec<u8>)
         nodes: scene_nodes,
     });
     b.root.scene = Some(scene);
-    while b.bin.len() % 4 != 0 {
+    while !b.bin.len().is_multiple_of(4) {
         b.bin.push(0);
     }
     b.root.push(json::Buffer {

@@ -5,5 +5,6 @@ pub mod body;
 mod error;
 pub mod gltf_reader;
 pub mod gltf_writer;
+pub mod render;
 
 pub use error::{Error, Result};

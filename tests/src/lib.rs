@@ -3,6 +3,9 @@
 
 use std::path::PathBuf;
 
+/// A fixture joint: name, parent, offset (cm), End Site (cm).
+type FixtureJoint<'a> = (&'a str, Option<usize>, [f32; 3], Option<[f32; 3]>);
+
 /// A small walking-like BVH in the dataset's layout: a static `joint_Root`,
 /// a moving `Hips` with 6 channels, a spine with a head, two arms and two
 /// legs with toes and End Sites, Z X Y rotation order, centimetres.
@@ -10,7 +13,7 @@ use std::path::PathBuf;
 pub fn walking_bvh(frames: usize) -> String {
     use std::fmt::Write as _;
     // (name, parent, offset in cm, end site)
-    let joints: &[(&str, Option<usize>, [f32; 3], Option<[f32; 3]>)] = &[
+    let joints: &[FixtureJoint] = &[
         ("joint_Root", None, [0.0, 0.0, 0.0], None),
         ("Hips", Some(0), [0.0, 93.0, 0.0], None),
         ("Spine", Some(1), [0.0, 15.0, 0.0], None),
@@ -22,7 +25,12 @@ pub fn walking_bvh(frames: usize) -> String {
         ("Hand_L", Some(7), [24.0, 0.0, 0.0], Some([8.0, 0.0, 0.0])),
         ("UpperArm_R", Some(3), [-17.0, 12.0, 0.0], None),
         ("LowerArm_R", Some(9), [-26.0, 0.0, 0.0], None),
-        ("Hand_R", Some(10), [-24.0, 0.0, 0.0], Some([-8.0, 0.0, 0.0])),
+        (
+            "Hand_R",
+            Some(10),
+            [-24.0, 0.0, 0.0],
+            Some([-8.0, 0.0, 0.0]),
+        ),
         ("UpperLeg_L", Some(1), [9.0, -4.0, 0.0], None),
         ("LowerLeg_L", Some(12), [0.0, -42.0, 0.0], None),
         ("Foot_L", Some(13), [0.0, -41.0, 0.0], None),
@@ -33,12 +41,7 @@ pub fn walking_bvh(frames: usize) -> String {
         ("Toes_R", Some(18), [0.0, -6.0, 12.0], Some([0.0, 0.0, 6.0])),
     ];
     let mut s = String::from("HIERARCHY\r\n");
-    fn emit(
-        s: &mut String,
-        joints: &[(&str, Option<usize>, [f32; 3], Option<[f32; 3]>)],
-        j: usize,
-        depth: usize,
-    ) {
+    fn emit(s: &mut String, joints: &[FixtureJoint], j: usize, depth: usize) {
         let ind = "\t".repeat(depth);
         let (name, parent, o, end) = joints[j];
         let kw = if parent.is_none() { "ROOT" } else { "JOINT" };
@@ -102,11 +105,14 @@ pub fn walking_bvh(frames: usize) -> String {
     s
 }
 
-/// A fresh scratch directory under the target directory's tmp folder.
+/// A fresh scratch directory under the system's temporary folder, unique to
+/// this call (tests in one process run in parallel).
 pub fn scratch_dir(test: &str) -> PathBuf {
+    static COUNTER: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let dir = std::env::temp_dir()
         .join("fingerwalk-tests")
-        .join(format!("{test}-{}", std::process::id()));
+        .join(format!("{test}-{}-{n}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("create scratch dir");
     dir

@@ -5,13 +5,20 @@
 //! within 1e-6 (integer data exactly). Regenerate on purpose with
 //! `UPDATE_GOLDEN=1 cargo test -p fingerwalk-tests --test gltf_export`.
 
+#![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
+
 use fingerwalk_core::{Motion, bvh};
 use fingerwalk_exporters::{gltf_reader, gltf_writer};
 use fingerwalk_tests::{scratch_dir, walking_bvh, workspace_root};
 use gltf_json::accessor::ComponentType;
 
 fn fixture() -> Motion {
-    bvh::parse(&walking_bvh(40), "walk_fixture", bvh::ReadOptions::default()).expect("fixture parses")
+    bvh::parse(
+        &walking_bvh(40),
+        "walk_fixture",
+        bvh::ReadOptions::default(),
+    )
+    .expect("fixture parses")
 }
 
 #[test]
@@ -37,18 +44,24 @@ fn gltf_matches_golden() {
     let root: gltf_json::Root = serde_json::from_str(&json).expect("json");
     for (i, acc) in root.accessors.iter().enumerate() {
         let view = &root.buffer_views[acc.buffer_view.expect("view").value()];
-        let start = view.byte_offset.map_or(0, |o| o.0 as usize) + acc.byte_offset.map_or(0, |o| o.0 as usize);
+        let start = view.byte_offset.map_or(0, |o| o.0 as usize)
+            + acc.byte_offset.map_or(0, |o| o.0 as usize);
         let len = view.byte_length.0 as usize;
         let (a, b) = (&bin[start..start + len], &golden_bin[start..start + len]);
         let is_float = matches!(
             acc.component_type,
-            gltf_json::validation::Checked::Valid(gltf_json::accessor::GenericComponentType(ComponentType::F32))
+            gltf_json::validation::Checked::Valid(gltf_json::accessor::GenericComponentType(
+                ComponentType::F32
+            ))
         );
         if is_float {
             for (k, (x, y)) in a.chunks_exact(4).zip(b.chunks_exact(4)).enumerate() {
                 let x = f32::from_le_bytes(x.try_into().expect("4 bytes"));
                 let y = f32::from_le_bytes(y.try_into().expect("4 bytes"));
-                assert!((x - y).abs() <= 1e-6, "accessor {i} value {k}: {x} vs golden {y}");
+                assert!(
+                    (x - y).abs() <= 1e-6,
+                    "accessor {i} value {k}: {x} vs golden {y}"
+                );
             }
         } else {
             assert_eq!(a, b, "integer accessor {i} differs");
@@ -66,7 +79,12 @@ fn assert_same_world_positions(a: &Motion, b: &Motion, tol: f32) {
     let nj = a.skeleton().len();
     for (i, (x, y)) in pa.iter().zip(&pb).enumerate() {
         let d = x.distance(*y);
-        assert!(d <= tol, "frame {} joint {}: {d} m apart", i / nj, a.skeleton().joint(i % nj).name);
+        assert!(
+            d <= tol,
+            "frame {} joint {}: {d} m apart",
+            i / nj,
+            a.skeleton().joint(i % nj).name
+        );
     }
 }
 
@@ -80,7 +98,13 @@ fn glb_and_gltf_round_trip_through_the_gltf_crate() {
         // The gltf crate's own validation accepts it.
         let doc = gltf::Gltf::open(&path).expect("gltf crate opens the export");
         assert_eq!(doc.animations().count(), 1);
-        assert_eq!(doc.animations().next().and_then(|a| a.name().map(str::to_string)).as_deref(), Some("walk_fixture"));
+        assert_eq!(
+            doc.animations()
+                .next()
+                .and_then(|a| a.name().map(str::to_string))
+                .as_deref(),
+            Some("walk_fixture")
+        );
         assert_eq!(doc.skins().count(), 1);
         assert_eq!(doc.meshes().count(), 1, "a body mesh is exported");
         let back = gltf_reader::read_file(&path).expect("read back");
@@ -102,7 +126,10 @@ fn keys_are_one_per_frame_and_quaternions_unit() {
     let mut rotation_channels = 0;
     let mut translation_nodes = Vec::new();
     for ch in anim.channels() {
-        assert_eq!(ch.sampler().interpolation(), gltf::animation::Interpolation::Linear);
+        assert_eq!(
+            ch.sampler().interpolation(),
+            gltf::animation::Interpolation::Linear
+        );
         let r = ch.reader(|_| Some(blob.as_slice()));
         let t: Vec<f32> = r.read_inputs().expect("inputs").collect();
         assert_eq!(t.len(), motion.frame_count());
@@ -123,9 +150,19 @@ fn keys_are_one_per_frame_and_quaternions_unit() {
             _ => panic!("unexpected channel"),
         }
     }
-    assert_eq!(rotation_channels, motion.skeleton().len(), "a rotation channel for every joint");
-    assert!(translation_nodes.contains(&"joint_Root".to_string()), "root translation");
-    assert!(translation_nodes.contains(&"Hips".to_string()), "moving hips translation");
+    assert_eq!(
+        rotation_channels,
+        motion.skeleton().len(),
+        "a rotation channel for every joint"
+    );
+    assert!(
+        translation_nodes.contains(&"joint_Root".to_string()),
+        "root translation"
+    );
+    assert!(
+        translation_nodes.contains(&"Hips".to_string()),
+        "moving hips translation"
+    );
 }
 
 #[test]

@@ -33,9 +33,14 @@ struct Clip {
     motion: Motion,
 }
 
+/// The validation fraction of `fingerwalk dataset` and `fingerwalk eval`.
+pub const DEFAULT_VAL_FRACTION: f32 = 0.1;
+
 /// FNV-1a: a stable hash for the split (std's hasher may change).
 fn fnv1a(s: &str) -> u64 {
-    s.bytes().fold(0xcbf29ce484222325, |h, b| (h ^ b as u64).wrapping_mul(0x100000001b3))
+    s.bytes().fold(0xcbf29ce484222325, |h, b| {
+        (h ^ b as u64).wrapping_mul(0x100000001b3)
+    })
 }
 
 pub fn is_validation(name: &str, fraction: f32) -> bool {
@@ -78,7 +83,11 @@ fn process(path: &Path) -> anyhow::Result<Clip> {
     })
 }
 
-fn mean_std(data: &[f32], width: usize, rows: impl Iterator<Item = usize> + Clone) -> (Vec<f32>, Vec<f32>) {
+fn mean_std(
+    data: &[f32],
+    width: usize,
+    rows: impl Iterator<Item = usize> + Clone,
+) -> (Vec<f32>, Vec<f32>) {
     let mut sum = vec![0f64; width];
     let mut sq = vec![0f64; width];
     let mut count = 0f64;
@@ -114,7 +123,9 @@ pub fn run(dir: &Path, output: &Path, val_fraction: f32) -> anyhow::Result<()> {
         bail!("{}: no .bvh files", dir.display());
     }
     // Both cores: split the file list in two interleaved halves.
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(4);
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(4);
     let done = std::sync::atomic::AtomicUsize::new(0);
     let total = files.len();
     let mut results: Vec<Option<anyhow::Result<Clip>>> = (0..total).map(|_| None).collect();
@@ -128,7 +139,7 @@ pub fn run(dir: &Path, output: &Path, val_fraction: f32) -> anyhow::Result<()> {
                     for i in (t..files.len()).step_by(threads) {
                         out.push((i, process(&files[i])));
                         let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-                        if d % 100 == 0 || d == total {
+                        if d.is_multiple_of(100) || d == total {
                             eprintln!("dataset: {d}/{total} clips");
                         }
                     }
@@ -152,7 +163,11 @@ pub fn run(dir: &Path, output: &Path, val_fraction: f32) -> anyhow::Result<()> {
     for c in &clips {
         let sk = c.motion.skeleton();
         let same = sk.len() == reference.len()
-            && sk.joints().iter().zip(reference.joints()).all(|(a, b)| a.name == b.name);
+            && sk
+                .joints()
+                .iter()
+                .zip(reference.joints())
+                .all(|(a, b)| a.name == b.name);
         if !same {
             bail!(
                 "{}: its skeleton differs from {}'s; one dataset needs one skeleton",
@@ -177,7 +192,9 @@ pub fn run(dir: &Path, output: &Path, val_fraction: f32) -> anyhow::Result<()> {
 
     let frames: usize = clips.iter().map(|c| c.frames).sum();
     let mut t = Tensors::default();
-    let cat = |f: &dyn Fn(&Clip) -> &Vec<f32>| -> Vec<f32> { clips.iter().flat_map(|c| f(c).iter().copied()).collect() };
+    let cat = |f: &dyn Fn(&Clip) -> &Vec<f32>| -> Vec<f32> {
+        clips.iter().flat_map(|c| f(c).iter().copied()).collect()
+    };
     let state = cat(&|c| &c.state);
     let root_delta = cat(&|c| &c.root_delta);
     let foot_pad = cat(&|c| &c.foot_pad);
@@ -185,7 +202,10 @@ pub fn run(dir: &Path, output: &Path, val_fraction: f32) -> anyhow::Result<()> {
     for c in &clips {
         clip_start.push(clip_start.last().copied().unwrap_or(0) + c.frames as i32);
     }
-    let val: Vec<bool> = clips.iter().map(|c| is_validation(&c.name, val_fraction)).collect();
+    let val: Vec<bool> = clips
+        .iter()
+        .map(|c| is_validation(&c.name, val_fraction))
+        .collect();
     let train_rows = clips
         .iter()
         .enumerate()
@@ -200,8 +220,16 @@ pub fn run(dir: &Path, output: &Path, val_fraction: f32) -> anyhow::Result<()> {
     t.f32("foot_pad", &[frames, 4], foot_pad);
     t.f32("yaw", &[frames], cat(&|c| &c.yaw));
     t.i32("clip_start", &[clips.len() + 1], clip_start);
-    t.i32("clip_style", &[clips.len()], clips.iter().map(|c| style_id(&c.style)).collect());
-    t.i32("clip_is_val", &[clips.len()], val.iter().map(|&v| v as i32).collect());
+    t.i32(
+        "clip_style",
+        &[clips.len()],
+        clips.iter().map(|c| style_id(&c.style)).collect(),
+    );
+    t.i32(
+        "clip_is_val",
+        &[clips.len()],
+        val.iter().map(|&v| v as i32).collect(),
+    );
     t.f32("state_mean", &[sdim], state_mean);
     t.f32("state_std", &[sdim], state_std);
     t.f32("root_delta_mean", &[3], rd_mean);
@@ -217,7 +245,11 @@ pub fn run(dir: &Path, output: &Path, val_fraction: f32) -> anyhow::Result<()> {
     t.i32(
         "parents",
         &[layout.joint_count()],
-        layout.parents.iter().map(|p| p.map_or(-1, |p| p as i32)).collect(),
+        layout
+            .parents
+            .iter()
+            .map(|p| p.map_or(-1, |p| p as i32))
+            .collect(),
     );
 
     let state_index = |j: usize| layout.joints.iter().position(|&x| x == j);
@@ -290,7 +322,10 @@ pub fn output_paths(output: &Path) -> (PathBuf, PathBuf) {
     } else {
         output.to_path_buf()
     };
-    let name = base.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = base
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     (
         base.with_file_name(format!("{name}.safetensors")),
         base.with_file_name(format!("{name}.json")),

@@ -2,15 +2,26 @@
 
 mod convert;
 mod dataset;
+mod diff;
+mod eval;
 mod export;
+mod generate;
+mod model_arg;
 mod plot_contacts;
+mod render;
+mod session_from_bvh;
+mod synth;
 
 use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
 
 #[derive(Parser, Debug)]
-#[command(name = "fingerwalk", version, about = "Finger-walking animation authoring")]
+#[command(
+    name = "fingerwalk",
+    version,
+    about = "Finger-walking animation authoring"
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Option<Command>,
@@ -18,6 +29,8 @@ pub struct Cli {
 
 #[derive(Subcommand, Debug)]
 pub enum Command {
+    /// Opens the editor on a session (.fwalk.json), or on a new take.
+    Edit { session: Option<PathBuf> },
     /// Mocap to export, no synthesis: BVH in, .glb, .gltf (+ .bin) or .bvh out.
     Convert {
         /// The BVH file to read.
@@ -41,18 +54,222 @@ pub enum Command {
         #[arg(short, long)]
         output: PathBuf,
         /// Fraction of takes held out for validation (by take, not frame).
-        #[arg(long, default_value_t = 0.1)]
+        #[arg(long, default_value_t = dataset::DEFAULT_VAL_FRACTION)]
         val_fraction: f32,
+    },
+    /// The session a finger-walker would have made for a mocap clip.
+    SessionFromBvh {
+        input: PathBuf,
+        #[arg(short, long)]
+        output: PathBuf,
+    },
+    /// Synthesizes a session's motion and exports it (.glb, .gltf or .bvh).
+    Synth {
+        session: PathBuf,
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Model folder (model.json, movement.onnx, pose.onnx); default: built in.
+        #[arg(long)]
+        model: Option<PathBuf>,
+        /// Print one line: frames, synthesis time, microseconds per frame.
+        #[arg(long)]
+        stats: bool,
+        /// Export the raw network output, without the foot-lock clean-up.
+        #[arg(long)]
+        raw: bool,
+    },
+    /// Re-synthesizes mocap takes from their sessions and measures the result.
+    Eval {
+        #[arg(long)]
+        bvh: PathBuf,
+        #[arg(long)]
+        model: Option<PathBuf>,
+        /// Write the metrics as JSON.
+        #[arg(long)]
+        json: Option<PathBuf>,
+        /// Which takes: the validation takes of the dataset split, or all.
+        #[arg(long, value_enum, default_value_t = Split::Val)]
+        split: Split,
+        /// Evaluate at most this many takes.
+        #[arg(long)]
+        limit: Option<usize>,
+    },
+    /// Renders PNG frames of a session (synthesized) or a BVH.
+    Render {
+        /// A session (.fwalk.json) or a .bvh.
+        input: PathBuf,
+        /// Output folder; frames are NAME_0001.png, NAME_0002.png, ...
+        #[arg(short, long)]
+        output: PathBuf,
+        #[arg(long, default_value_t = 1280)]
+        width: u32,
+        #[arg(long, default_value_t = 720)]
+        height: u32,
+        /// follow, side (or fixed), front, three-quarter.
+        #[arg(long, default_value = "follow", value_parser = render::parse_camera)]
+        camera: fingerwalk_exporters::render::CameraPreset,
+        /// 35 mm-equivalent focal length.
+        #[arg(long, default_value_t = 35.0)]
+        focal: f32,
+        /// "transparent" or a colour such as #eceff3.
+        #[arg(long, default_value = "#eceff3", value_parser = render::parse_background)]
+        background: fingerwalk_exporters::render::Background,
+        /// Frames to render, e.g. 1..120 (numbered from 1, inclusive).
+        #[arg(long)]
+        range: Option<String>,
+        /// Do not draw the root path.
+        #[arg(long)]
+        no_path: bool,
+        /// Samples per pixel along each axis (anti-aliasing), 1 to 4.
+        #[arg(long, default_value_t = 2)]
+        supersample: u32,
+        #[arg(long)]
+        model: Option<PathBuf>,
+    },
+    /// Writes a procedural finger-walk session.
+    Generate {
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Run (with flight phases) instead of walk.
+        #[arg(long)]
+        run: bool,
+        /// Length of the take.
+        #[arg(long)]
+        seconds: Option<f32>,
+        /// Turn rate in degrees per second (positive = left).
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+        turn: f32,
+        /// When the turn starts (seconds).
+        #[arg(long, default_value_t = 0.0)]
+        turn_from: f32,
+        /// When the turn ends (seconds; default: the end of the take).
+        #[arg(long)]
+        turn_to: Option<f32>,
+        /// Style label (e.g. normal, elderly, active), or "none".
+        #[arg(long)]
+        style: Option<String>,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
+    /// Compares two exports (glTF or BVH) joint by joint, frame by frame.
+    Diff {
+        a: PathBuf,
+        b: PathBuf,
+        /// Largest allowed joint position difference, in metres.
+        #[arg(long, default_value_t = 1e-4)]
+        tolerance: f32,
     },
 }
 
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Split {
+    Val,
+    All,
+}
+
+/// `diff` found the exports different: exit status 1 after the report.
+#[derive(Debug, thiserror::Error)]
+#[error("the exports differ by more than the tolerance")]
+pub struct DiffFailed;
+
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
+        Some(Command::Edit { session }) => fingerwalk::editor::run_native(
+            session.as_deref(),
+            fingerwalk::editor::ModelSource::Builtin,
+        ),
         Some(Command::Convert { input, output }) => convert::run(&input, &output),
         Some(Command::PlotContacts { input, output }) => plot_contacts::run(&input, &output),
-        Some(Command::Dataset { bvh, output, val_fraction }) => dataset::run(&bvh, &output, val_fraction),
-        None => anyhow::bail!(
-            "the editor is not built yet; use a subcommand (see `fingerwalk --help`)"
+        Some(Command::Dataset {
+            bvh,
+            output,
+            val_fraction,
+        }) => dataset::run(&bvh, &output, val_fraction),
+        Some(Command::SessionFromBvh { input, output }) => session_from_bvh::run(&input, &output),
+        Some(Command::Synth {
+            session,
+            output,
+            model,
+            stats,
+            raw,
+        }) => synth::run(synth::Args {
+            session: &session,
+            output: &output,
+            model: model.as_deref(),
+            stats,
+            raw,
+        }),
+        Some(Command::Eval {
+            bvh,
+            model,
+            json,
+            split,
+            limit,
+        }) => eval::run(eval::Args {
+            bvh: &bvh,
+            model: model.as_deref(),
+            json: json.as_deref(),
+            validation_only: split == Split::Val,
+            limit,
+        }),
+        Some(Command::Render {
+            input,
+            output,
+            width,
+            height,
+            camera,
+            focal,
+            background,
+            range,
+            no_path,
+            supersample,
+            model,
+        }) => render::run(render::Args {
+            input: &input,
+            output: &output,
+            options: fingerwalk_exporters::render::RenderOptions {
+                width,
+                height,
+                camera,
+                focal_mm: focal,
+                background,
+                show_path: !no_path,
+                supersample,
+            },
+            range: range.as_deref(),
+            model: model.as_deref(),
+        }),
+        Some(Command::Generate {
+            output,
+            run,
+            seconds,
+            turn,
+            turn_from,
+            turn_to,
+            style,
+            seed,
+        }) => generate::run(generate::Args {
+            output: &output,
+            run,
+            seconds,
+            turn_deg_per_s: turn,
+            turn_from_secs: turn_from,
+            turn_to_secs: turn_to,
+            style,
+            seed,
+        }),
+        Some(Command::Diff { a, b, tolerance }) => {
+            if diff::run(&a, &b, tolerance)? {
+                Ok(())
+            } else {
+                Err(DiffFailed.into())
+            }
+        }
+        // The README's run command: the editor on the sample session (a new
+        // take when the sample is not there).
+        None => fingerwalk::editor::run_native(
+            fingerwalk::editor::sample_session_path().as_deref(),
+            fingerwalk::editor::ModelSource::Builtin,
         ),
     }
 }

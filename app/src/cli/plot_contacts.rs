@@ -72,7 +72,11 @@ fn render(
                 .fold(1.0f32, f32::max)
                 .min(8.0);
             for (row, (title, y_max, unit)) in [
-                (format!("{} foot height above floor", foot.name()), h_max, "m"),
+                (
+                    format!("{} foot height above floor", foot.name()),
+                    h_max,
+                    "m",
+                ),
                 (format!("{} foot speed", foot.name()), v_max, "m/s"),
             ]
             .into_iter()
@@ -115,7 +119,9 @@ fn render(
                         ))
                         .map_err(err)?
                         .label(format!("{label} threshold"))
-                        .legend(|(x, y)| PathElement::new([(x, y), (x + 16, y)], RGBColor(120, 120, 120)));
+                        .legend(|(x, y)| {
+                            PathElement::new([(x, y), (x + 16, y)], RGBColor(120, 120, 120))
+                        });
                 }
                 for (i, _) in heights.iter().enumerate() {
                     let (label, data, floor): (&str, &[f32], f32) = if row == 0 {

@@ -55,6 +55,15 @@ pub enum Foot {
 impl Foot {
     pub const BOTH: [Foot; 2] = [Foot::Left, Foot::Right];
 
+    /// 0 for the left foot, 1 for the right: the order of every per-foot
+    /// array in features, datasets and network inputs.
+    pub fn index(self) -> usize {
+        match self {
+            Foot::Left => 0,
+            Foot::Right => 1,
+        }
+    }
+
     pub fn other(self) -> Foot {
         match self {
             Foot::Left => Foot::Right,

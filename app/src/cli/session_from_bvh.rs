@@ -1,0 +1,26 @@
+//! `fingerwalk session-from-bvh IN.bvh -o OUT.fwalk.json`: the session a
+//! finger-walker would have made for a mocap clip.
+
+use std::path::Path;
+
+use anyhow::Context as _;
+use fingerwalk_core::{bvh, features, mocap_session};
+
+pub fn run(input: &Path, output: &Path) -> anyhow::Result<()> {
+    let motion = bvh::read_file(input, bvh::ReadOptions::default())?;
+    let feats = features::compute(&motion)
+        .with_context(|| format!("{}: cannot compute features", input.display()))?;
+    let session = mocap_session::session_from_motion(&motion, &feats)
+        .with_context(|| input.display().to_string())?;
+    session.save(output)?;
+    let contacts: usize = session.all_contacts().left.len() + session.all_contacts().right.len();
+    eprintln!(
+        "wrote {} ({:.2} s, {} contacts, {} steering keys, style {})",
+        output.display(),
+        session.duration_secs(),
+        contacts,
+        session.steering().keys().len(),
+        session.style().unwrap_or("none")
+    );
+    Ok(())
+}

@@ -1,0 +1,239 @@
+//! Files: opening a session or a BVH, recent files, the recovery file that
+//! autosave writes, and an in-app file dialog (a path field and a list of
+//! the folder's entries: no GTK or portal needed).
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context as _;
+use fingerwalk_core::Motion;
+use fingerwalk_core::session::Session;
+
+/// The application id: eframe's storage folder name.
+pub const APP_ID: &str = "fingerwalk";
+/// How many recent files are remembered.
+const MAX_RECENT: usize = 10;
+
+/// What a path opened as.
+pub enum Opened {
+    Session(Session),
+    /// A BVH: shown as a reference clip; can be turned into a session.
+    Reference(Motion),
+}
+
+/// Opens a session (`.json`) or a BVH (`.bvh`), by extension.
+pub fn open_path(path: &Path) -> anyhow::Result<Opened> {
+    let name = path.to_string_lossy().to_ascii_lowercase();
+    if name.ends_with(".bvh") {
+        let m = fingerwalk_core::bvh::read_file(path, Default::default())
+            .with_context(|| format!("{}: cannot read the BVH", path.display()))?;
+        Ok(Opened::Reference(m))
+    } else if name.ends_with(".json") {
+        Ok(Opened::Session(Session::load(path)?))
+    } else {
+        anyhow::bail!(
+            "{}: not a session (.fwalk.json) or a BVH (.bvh)",
+            path.display()
+        )
+    }
+}
+
+/// Where autosave writes the unsaved take: eframe's storage folder
+/// (`$XDG_DATA_HOME/fingerwalk` on Linux).
+pub fn recovery_path() -> Option<PathBuf> {
+    eframe::storage_dir(APP_ID).map(|d| d.join("recovery.fwalk.json"))
+}
+
+/// Most recent first, no duplicates.
+pub fn push_recent(recent: &mut Vec<PathBuf>, path: &Path) {
+    let p = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+    recent.retain(|r| r != &p);
+    recent.insert(0, p);
+    recent.truncate(MAX_RECENT);
+}
+
+/// What a file dialog is for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DialogPurpose {
+    Open,
+    SaveAs,
+}
+
+/// The in-app file dialog.
+pub struct FileDialog {
+    pub purpose: DialogPurpose,
+    pub dir: String,
+    pub name: String,
+    entries: Vec<(String, bool)>,
+    listed_dir: Option<PathBuf>,
+    error: Option<String>,
+}
+
+/// What the dialog returned this frame.
+pub enum DialogOutcome {
+    Open,
+    Cancelled,
+    Chosen(PathBuf),
+}
+
+impl FileDialog {
+    pub fn new(purpose: DialogPurpose, start: Option<&Path>) -> Self {
+        let (dir, name) = match start {
+            Some(p) if p.is_dir() => (p.to_path_buf(), String::new()),
+            Some(p) => (
+                p.parent()
+                    .map_or_else(|| PathBuf::from("."), Path::to_path_buf),
+                p.file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_default(),
+            ),
+            None => (
+                std::env::current_dir().unwrap_or_else(|_| PathBuf::from(".")),
+                String::new(),
+            ),
+        };
+        let name = if name.is_empty() && purpose == DialogPurpose::SaveAs {
+            "take.fwalk.json".to_owned()
+        } else {
+            name
+        };
+        Self {
+            purpose,
+            dir: dir.to_string_lossy().into_owned(),
+            name,
+            entries: Vec::new(),
+            listed_dir: None,
+            error: None,
+        }
+    }
+
+    fn refresh(&mut self) {
+        let dir = PathBuf::from(&self.dir);
+        if self.listed_dir.as_ref() == Some(&dir) {
+            return;
+        }
+        self.listed_dir = Some(dir.clone());
+        self.entries.clear();
+        match std::fs::read_dir(&dir) {
+            Ok(rd) => {
+                for e in rd.flatten() {
+                    let name = e.file_name().to_string_lossy().into_owned();
+                    if name.starts_with('.') {
+                        continue;
+                    }
+                    let is_dir = e.file_type().is_ok_and(|t| t.is_dir());
+                    let lower = name.to_ascii_lowercase();
+                    if is_dir || lower.ends_with(".json") || lower.ends_with(".bvh") {
+                        self.entries.push((name, is_dir));
+                    }
+                }
+                self.entries
+                    .sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+                self.error = None;
+            }
+            Err(e) => self.error = Some(format!("{}: {e}", dir.display())),
+        }
+    }
+}
+
+pub fn file_dialog_ui(ctx: &egui::Context, dlg: &mut FileDialog) -> DialogOutcome {
+    dlg.refresh();
+    let title = match dlg.purpose {
+        DialogPurpose::Open => "Open a session or a BVH",
+        DialogPurpose::SaveAs => "Save the session as",
+    };
+    let mut outcome = DialogOutcome::Open;
+    let modal = egui::Modal::new(egui::Id::unique("file-dialog")).show(ctx, |ui| {
+        ui.set_width(520.0);
+        ui.heading(title);
+        ui.horizontal(|ui| {
+            ui.label("Folder");
+            ui.add(egui::TextEdit::singleline(&mut dlg.dir).desired_width(380.0));
+            if ui.button("Up").clicked()
+                && let Some(p) = Path::new(&dlg.dir).parent()
+            {
+                dlg.dir = p.to_string_lossy().into_owned();
+            }
+        });
+        egui::ScrollArea::vertical()
+            .max_height(260.0)
+            .show(ui, |ui| {
+                let mut go_into = None;
+                for (name, is_dir) in &dlg.entries {
+                    let label = if *is_dir {
+                        format!("[{name}]")
+                    } else {
+                        name.clone()
+                    };
+                    let r = ui.selectable_label(!is_dir && *name == dlg.name, label);
+                    if r.clicked() {
+                        if *is_dir {
+                            go_into = Some(name.clone());
+                        } else {
+                            dlg.name = name.clone();
+                        }
+                    }
+                    if r.double_clicked() && !is_dir {
+                        outcome = DialogOutcome::Chosen(Path::new(&dlg.dir).join(name));
+                    }
+                }
+                if let Some(d) = go_into {
+                    dlg.dir = Path::new(&dlg.dir).join(d).to_string_lossy().into_owned();
+                }
+            });
+        ui.horizontal(|ui| {
+            ui.label("File");
+            ui.add(egui::TextEdit::singleline(&mut dlg.name).desired_width(380.0));
+        });
+        if let Some(e) = &dlg.error {
+            ui.colored_label(egui::Color32::RED, e);
+        }
+        ui.horizontal(|ui| {
+            let ok = match dlg.purpose {
+                DialogPurpose::Open => "Open",
+                DialogPurpose::SaveAs => "Save",
+            };
+            if ui
+                .add_enabled(!dlg.name.trim().is_empty(), egui::Button::new(ok))
+                .clicked()
+            {
+                let mut p = Path::new(&dlg.dir).join(dlg.name.trim());
+                if dlg.purpose == DialogPurpose::SaveAs && !p.to_string_lossy().ends_with(".json") {
+                    p = PathBuf::from(format!("{}.fwalk.json", p.to_string_lossy()));
+                }
+                outcome = DialogOutcome::Chosen(p);
+            }
+            if ui.button("Cancel").clicked() {
+                outcome = DialogOutcome::Cancelled;
+            }
+        });
+    });
+    if modal.should_close() && matches!(outcome, DialogOutcome::Open) {
+        outcome = DialogOutcome::Cancelled;
+    }
+    outcome
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn recent_files_are_unique_and_bounded() {
+        let mut r = Vec::new();
+        for i in 0..15 {
+            push_recent(&mut r, Path::new(&format!("/nonexistent/{i}.fwalk.json")));
+        }
+        push_recent(&mut r, Path::new("/nonexistent/14.fwalk.json"));
+        assert_eq!(r.len(), MAX_RECENT);
+        assert_eq!(r[0], PathBuf::from("/nonexistent/14.fwalk.json"));
+        assert_eq!(r[1], PathBuf::from("/nonexistent/13.fwalk.json"));
+    }
+
+    #[test]
+    fn unknown_files_are_a_clear_error() {
+        let e = open_path(Path::new("/nonexistent/x.txt"))
+            .err()
+            .map(|e| e.to_string());
+        assert!(e.is_some_and(|m| m.contains("not a session")));
+    }
+}

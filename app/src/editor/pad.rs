@@ -1,0 +1,446 @@
+//! The finger-walking pad: multi-touch (egui touch events), a mouse and
+//! keyboard fallback, an alternate-feet mode for one button or a pen, the
+//! steering strip along the bottom, and fading trails (left foot green,
+//! right foot red). The pad only reports what fingers did
+//! ([`PadEvent`]s); which finger is which foot is decided by the
+//! [`super::recording::Recorder`], so recording and practice agree.
+//!
+//! | pad metres        | screen                               |
+//! | ----------------- | ------------------------------------ |
+//! | origin (0, 0)     | centre of the feet area (the root)   |
+//! | +x                | right                                |
+//! | +y (forward)      | up                                   |
+//! | [`PAD_HEIGHT_M`]  | the feet area's height               |
+
+use std::collections::{BTreeSet, VecDeque};
+
+use egui::{Color32, Pos2, Rect, Sense, Stroke, Vec2 as EVec2};
+use fingerwalk_core::session::{Contact, ContactId, Edit, Foot, FootPositionChange};
+use glam::Vec2;
+
+use super::commands::Command;
+use super::recording::PadEvent;
+
+/// Height of the pad's feet area in pad metres (a phone-sized pad).
+pub const PAD_HEIGHT_M: f32 = 0.12;
+/// Fraction of the pad's height that is the steering strip.
+const STRIP_FRACTION: f32 = 0.16;
+/// How long a trail point stays visible.
+const TRAIL_SECS: f64 = 1.5;
+/// Keyboard steering rate.
+const KEY_STEER_RAD_PER_SEC: f32 = std::f32::consts::FRAC_PI_2;
+/// Wheel steering: radians per point of scroll.
+const WHEEL_STEER_RAD_PER_PT: f32 = 0.004;
+/// Finger ids of the mouse buttons (touch ids are offset past them).
+const MOUSE_FINGER: [u64; 2] = [1_000_000, 1_000_001];
+
+pub const LEFT_COLOR: Color32 = Color32::from_rgb(60, 200, 90);
+pub const RIGHT_COLOR: Color32 = Color32::from_rgb(235, 70, 60);
+
+pub fn foot_color(foot: Foot) -> Color32 {
+    match foot {
+        Foot::Left => LEFT_COLOR,
+        Foot::Right => RIGHT_COLOR,
+    }
+}
+
+/// Where the pad is on screen and how it maps to pad metres.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PadGeometry {
+    pub rect: Rect,
+    pub strip: Rect,
+    centre: Pos2,
+    m_per_pt: f32,
+}
+
+impl PadGeometry {
+    pub fn new(rect: Rect) -> Self {
+        let strip_h = rect.height() * STRIP_FRACTION;
+        let feet = Rect::from_min_max(rect.min, Pos2::new(rect.max.x, rect.max.y - strip_h));
+        let strip = Rect::from_min_max(Pos2::new(rect.min.x, rect.max.y - strip_h), rect.max);
+        Self {
+            rect,
+            strip,
+            centre: feet.center(),
+            m_per_pt: PAD_HEIGHT_M / feet.height().max(1.0),
+        }
+    }
+
+    pub fn pad_from_screen(&self, p: Pos2) -> Vec2 {
+        Vec2::new(
+            (p.x - self.centre.x) * self.m_per_pt,
+            (self.centre.y - p.y) * self.m_per_pt,
+        )
+    }
+
+    pub fn screen_from_pad(&self, v: Vec2) -> Pos2 {
+        Pos2::new(
+            self.centre.x + v.x / self.m_per_pt,
+            self.centre.y - v.y / self.m_per_pt,
+        )
+    }
+
+    pub fn in_strip(&self, p: Pos2) -> bool {
+        self.strip.contains(p)
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+struct TrailPoint {
+    time: f64,
+    pad_m: Vec2,
+}
+
+/// What the app tells the pad each frame.
+pub struct PadView<'a> {
+    /// Ground position of each foot that is down (from the recorder).
+    pub feet_down_ground_m: [Option<Vec2>; 2],
+    pub pad_to_ground_scale: f32,
+    pub recording: bool,
+    pub yaw_rad: f32,
+    pub alternate_feet: bool,
+    /// The contact selected on the timeline, drawn and draggable when not
+    /// recording.
+    pub selected: Option<(Foot, &'a Contact)>,
+    /// UI clock (seconds).
+    pub now: f64,
+}
+
+#[derive(Default)]
+pub struct PadOutput {
+    pub events: Vec<PadEvent>,
+    pub commands: Vec<Command>,
+}
+
+/// The pad's own state between frames.
+#[derive(Default)]
+pub struct PadPanel {
+    trails: [VecDeque<TrailPoint>; 2],
+    touches: BTreeSet<u64>,
+    mouse_down: [bool; 2],
+    /// The foot the next press is in alternate-feet mode.
+    alternate_left_next: bool,
+    last_touch_time: Option<f64>,
+    footprint_drag: Option<ContactId>,
+    /// Last frame's geometry (the smoke test replays touches onto it).
+    pub geometry: Option<PadGeometry>,
+}
+
+impl PadPanel {
+    fn next_alternate(&mut self) -> Foot {
+        self.alternate_left_next = !self.alternate_left_next;
+        if self.alternate_left_next {
+            Foot::Left
+        } else {
+            Foot::Right
+        }
+    }
+}
+
+/// The pad panel: reads touches, mouse, keys and wheel, draws the pad.
+pub fn pad_ui(ui: &mut egui::Ui, pad: &mut PadPanel, view: &PadView<'_>) -> PadOutput {
+    let mut out = PadOutput::default();
+    let width = ui.available_width().max(120.0);
+    let height = (width * 1.25).min(ui.available_height().max(160.0));
+    let (rect, response) =
+        ui.allocate_exact_size(EVec2::new(width, height), Sense::click_and_drag());
+    let geo = PadGeometry::new(rect);
+    pad.geometry = Some(geo);
+    let scale = view.pad_to_ground_scale.max(1e-6);
+
+    let (events, pointer_pos, buttons, dt, scroll) = ui.input(|i| {
+        (
+            i.events.clone(),
+            i.pointer.interact_pos().or(i.pointer.hover_pos()),
+            [
+                (
+                    i.pointer.button_down(egui::PointerButton::Primary),
+                    i.pointer.button_pressed(egui::PointerButton::Primary),
+                ),
+                (
+                    i.pointer.button_down(egui::PointerButton::Secondary),
+                    i.pointer.button_pressed(egui::PointerButton::Secondary),
+                ),
+            ],
+            i.stable_dt.min(0.1),
+            i.smooth_scroll_delta,
+        )
+    });
+    let text_focus = ui.ctx().text_edit_focused();
+
+    // Touches: the first ones that land on the pad are ours.
+    for ev in &events {
+        if let egui::Event::Touch { id, phase, pos, .. } = ev {
+            pad.last_touch_time = Some(view.now);
+            let finger = id.0.saturating_add(2_000_000);
+            let pad_m = geo.pad_from_screen(*pos);
+            match phase {
+                egui::TouchPhase::Start if rect.contains(*pos) => {
+                    pad.touches.insert(finger);
+                    let foot = view.alternate_feet.then(|| pad.next_alternate());
+                    out.events.push(PadEvent::Down {
+                        finger,
+                        pad_m,
+                        in_strip: geo.in_strip(*pos),
+                        foot,
+                    });
+                }
+                egui::TouchPhase::Move if pad.touches.contains(&finger) => {
+                    out.events.push(PadEvent::Move { finger, pad_m });
+                }
+                egui::TouchPhase::End | egui::TouchPhase::Cancel if pad.touches.remove(&finger) => {
+                    out.events.push(PadEvent::Up { finger, pad_m });
+                }
+                _ => {}
+            }
+        }
+    }
+    // egui-winit also turns the first touch into pointer events: the mouse
+    // fallback stays off while touches are in use.
+    let touch_active =
+        !pad.touches.is_empty() || pad.last_touch_time.is_some_and(|t| view.now - t < 0.5);
+
+    // Dragging the selected contact's footprint (not while recording).
+    let selected = view.selected.filter(|_| !view.recording);
+    if let (Some((_, contact)), Some(p)) = (selected, pointer_pos)
+        && buttons[0].1
+        && pad.footprint_drag.is_none()
+        && !touch_active
+    {
+        let near = contact
+            .samples
+            .iter()
+            .any(|s| geo.screen_from_pad(s.pad_position / scale).distance(p) < 14.0);
+        if near {
+            pad.footprint_drag = Some(contact.id);
+            out.commands.push(Command::BeginDrag);
+        }
+    }
+    if let Some(id) = pad.footprint_drag {
+        if buttons[0].0 {
+            let delta_pt = ui.input(|i| i.pointer.delta());
+            if delta_pt != EVec2::ZERO {
+                let d = Vec2::new(delta_pt.x, -delta_pt.y) * geo.m_per_pt * scale;
+                out.commands.push(Command::Edit(Edit::MoveFootPosition {
+                    id,
+                    change: FootPositionChange::Offset { delta_m: d },
+                }));
+            }
+        } else {
+            pad.footprint_drag = None;
+            out.commands.push(Command::EndDrag);
+        }
+    }
+
+    // Mouse fallback: left button = left foot, right button = right foot
+    // (or alternate feet with one button); the cursor is the foot.
+    if pad.footprint_drag.is_none() && !touch_active {
+        for (k, &(down, pressed)) in buttons.iter().enumerate() {
+            let finger = MOUSE_FINGER[k];
+            match (pad.mouse_down[k], down, pointer_pos) {
+                (false, true, Some(p)) if pressed && rect.contains(p) => {
+                    let foot = if view.alternate_feet {
+                        pad.next_alternate()
+                    } else if k == 0 {
+                        Foot::Left
+                    } else {
+                        Foot::Right
+                    };
+                    pad.mouse_down[k] = true;
+                    out.events.push(PadEvent::Down {
+                        finger,
+                        pad_m: geo.pad_from_screen(p),
+                        in_strip: geo.in_strip(p),
+                        foot: Some(foot),
+                    });
+                }
+                (true, true, Some(p)) => {
+                    out.events.push(PadEvent::Move {
+                        finger,
+                        pad_m: geo.pad_from_screen(p.clamp(rect.min, rect.max)),
+                    });
+                }
+                (true, false, p) => {
+                    pad.mouse_down[k] = false;
+                    let pad_m = p.map_or(Vec2::NAN, |p| {
+                        geo.pad_from_screen(p.clamp(rect.min, rect.max))
+                    });
+                    out.events.push(PadEvent::Up { finger, pad_m });
+                }
+                _ => {}
+            }
+        }
+    }
+
+    // Steering from keys (while recording) and the wheel over the pad.
+    if view.recording && !text_focus {
+        let (left, right) = ui.input(|i| {
+            (
+                i.key_down(egui::Key::A) || i.key_down(egui::Key::ArrowLeft),
+                i.key_down(egui::Key::D) || i.key_down(egui::Key::ArrowRight),
+            )
+        });
+        let dir = f32::from(u8::from(left)) - f32::from(u8::from(right));
+        if dir != 0.0 {
+            out.events.push(PadEvent::Steer {
+                delta_rad: dir * KEY_STEER_RAD_PER_SEC * dt,
+            });
+        }
+    }
+    if response.hovered() && scroll.y != 0.0 {
+        out.events.push(PadEvent::Steer {
+            delta_rad: scroll.y * WHEEL_STEER_RAD_PER_PT,
+        });
+    }
+
+    update_trails(pad, view, scale);
+    draw_pad(ui, pad, view, &geo, scale);
+    out
+}
+
+fn update_trails(pad: &mut PadPanel, view: &PadView<'_>, scale: f32) {
+    for (k, trail) in pad.trails.iter_mut().enumerate() {
+        if let Some(g) = view.feet_down_ground_m[k] {
+            let pad_m = g / scale;
+            let moved = trail
+                .back()
+                .is_none_or(|b| (b.pad_m - pad_m).length() > 1e-5 || view.now - b.time > 0.05);
+            if moved {
+                trail.push_back(TrailPoint {
+                    time: view.now,
+                    pad_m,
+                });
+            }
+        }
+        while trail
+            .front()
+            .is_some_and(|p| view.now - p.time > TRAIL_SECS)
+        {
+            trail.pop_front();
+        }
+    }
+}
+
+fn draw_pad(ui: &egui::Ui, pad: &PadPanel, view: &PadView<'_>, geo: &PadGeometry, scale: f32) {
+    let painter = ui.painter_at(geo.rect);
+    let rect = geo.rect;
+    painter.rect_filled(rect, 6.0, Color32::from_rgb(28, 31, 36));
+    // Grid every 2 pad cm, the root cross and the forward direction.
+    let grid = Color32::from_rgb(48, 52, 60);
+    let step_m = 0.02;
+    for i in -10..=10 {
+        let v = i as f32 * step_m;
+        let x = geo.screen_from_pad(Vec2::new(v, 0.0)).x;
+        let y = geo.screen_from_pad(Vec2::new(0.0, v)).y;
+        if x > rect.min.x && x < rect.max.x {
+            painter.line_segment(
+                [Pos2::new(x, rect.min.y), Pos2::new(x, geo.strip.min.y)],
+                Stroke::new(1.0, grid),
+            );
+        }
+        if y > rect.min.y && y < geo.strip.min.y {
+            painter.line_segment(
+                [Pos2::new(rect.min.x, y), Pos2::new(rect.max.x, y)],
+                Stroke::new(1.0, grid),
+            );
+        }
+    }
+    let c = geo.screen_from_pad(Vec2::ZERO);
+    let axis = Color32::from_rgb(110, 118, 130);
+    painter.line_segment(
+        [c - EVec2::new(8.0, 0.0), c + EVec2::new(8.0, 0.0)],
+        Stroke::new(1.5, axis),
+    );
+    painter.arrow(c, EVec2::new(0.0, -28.0), Stroke::new(1.5, axis));
+
+    // Steering strip with the current facing.
+    painter.rect_filled(geo.strip, 0.0, Color32::from_rgb(40, 44, 56));
+    painter.text(
+        geo.strip.center_top() + EVec2::new(0.0, 3.0),
+        egui::Align2::CENTER_TOP,
+        "steering strip: slide left / right",
+        egui::FontId::proportional(11.0),
+        Color32::from_rgb(150, 156, 170),
+    );
+    let yaw_deg = view.yaw_rad.to_degrees();
+    let marker_x = (geo.strip.center().x - yaw_deg / 180.0 * geo.strip.width() * 0.5)
+        .clamp(geo.strip.min.x, geo.strip.max.x);
+    painter.line_segment(
+        [
+            Pos2::new(marker_x, geo.strip.center().y),
+            Pos2::new(marker_x, geo.strip.max.y - 2.0),
+        ],
+        Stroke::new(3.0, Color32::from_rgb(90, 150, 255)),
+    );
+
+    // The selected contact's foot path (draggable).
+    if let Some((foot, contact)) = view.selected.filter(|_| !view.recording) {
+        let pts: Vec<Pos2> = contact
+            .samples
+            .iter()
+            .map(|s| geo.screen_from_pad(s.pad_position / scale))
+            .collect();
+        let col = foot_color(foot);
+        if pts.len() > 1 {
+            painter.add(egui::Shape::line(pts.clone(), Stroke::new(3.0, col)));
+        }
+        for p in pts.first().into_iter().chain(pts.last()) {
+            painter.circle_stroke(*p, 7.0, Stroke::new(2.0, col));
+        }
+    }
+
+    // Trails, older points fading.
+    for (k, trail) in pad.trails.iter().enumerate() {
+        let col = if k == 0 { LEFT_COLOR } else { RIGHT_COLOR };
+        let pts: Vec<(f64, Pos2)> = trail
+            .iter()
+            .map(|p| (p.time, geo.screen_from_pad(p.pad_m)))
+            .collect();
+        for w in pts.windows(2) {
+            let age = (view.now - w[1].0) / TRAIL_SECS;
+            let alpha = (1.0 - age).clamp(0.0, 1.0) as f32;
+            painter.line_segment(
+                [w[0].1, w[1].1],
+                Stroke::new(4.0, col.gamma_multiply(alpha)),
+            );
+        }
+        if let Some(g) = view.feet_down_ground_m[k] {
+            painter.circle_filled(geo.screen_from_pad(g / scale), 9.0, col);
+        }
+    }
+    if view.recording {
+        painter.circle_filled(
+            rect.min + EVec2::new(14.0, 14.0),
+            6.0,
+            Color32::from_rgb(230, 40, 40),
+        );
+        painter.text(
+            rect.min + EVec2::new(26.0, 14.0),
+            egui::Align2::LEFT_CENTER,
+            "REC",
+            egui::FontId::proportional(13.0),
+            Color32::from_rgb(230, 80, 80),
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pad_and_screen_round_trip() {
+        let g = PadGeometry::new(Rect::from_min_size(
+            Pos2::new(10.0, 20.0),
+            EVec2::new(300.0, 400.0),
+        ));
+        for v in [Vec2::ZERO, Vec2::new(0.03, -0.02), Vec2::new(-0.05, 0.05)] {
+            assert!((g.pad_from_screen(g.screen_from_pad(v)) - v).length() < 1e-6);
+        }
+        // Up on screen is forward on the pad; the strip is at the bottom.
+        let c = g.screen_from_pad(Vec2::ZERO);
+        assert!(g.pad_from_screen(c - EVec2::new(0.0, 10.0)).y > 0.0);
+        assert!(g.in_strip(Pos2::new(100.0, 415.0)));
+        assert!(!g.in_strip(c));
+    }
+}

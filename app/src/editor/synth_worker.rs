@@ -1,0 +1,328 @@
+//! The synthesis thread. It owns the [`Model`] (a live [`Stream`] borrows
+//! it mutably, which a UI struct cannot hold across frames) and runs both
+//! kinds of work off the UI thread: the whole take after an edit (with
+//! progress, superseded by newer requests) and the live stream while
+//! recording (one step per recorded frame).
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
+use std::time::{Duration, Instant};
+
+use fingerwalk_core::features::InputFrame;
+use fingerwalk_core::mocap_session::session_inputs;
+use fingerwalk_core::rig::Rig;
+use fingerwalk_core::session::Session;
+use fingerwalk_core::synth::{Model, Stream, foot_lock, motion_from_frames, target_ahead};
+use fingerwalk_core::{Motion, Quat, Skeleton, Vec3};
+
+/// What the UI needs to know about the loaded model.
+#[derive(Clone, Debug)]
+pub struct ModelInfo {
+    pub skeleton: Skeleton,
+    pub rig: Rig,
+    pub styles: Vec<String>,
+    pub fps: f32,
+}
+
+/// A synthesized take.
+#[derive(Clone, Debug)]
+pub struct TakeMotion {
+    /// The document revision it was made from.
+    pub revision: u64,
+    pub raw: Arc<Motion>,
+    pub cleaned: Arc<Motion>,
+    /// Input contact flags per foot and frame (for footprints).
+    pub contacts: [Vec<bool>; 2],
+    pub elapsed: Duration,
+}
+
+/// One live frame, posed.
+#[derive(Clone, Debug)]
+pub struct LiveFrame {
+    pub origin: Vec3,
+    pub yaw: f32,
+    pub translations: Vec<Vec3>,
+    pub rotations: Vec<Quat>,
+    /// Time of the network step and posing.
+    pub step_time: Duration,
+}
+
+pub enum Reply {
+    Ready(ModelInfo),
+    LoadFailed(String),
+    Progress {
+        revision: u64,
+        done: usize,
+        total: usize,
+    },
+    Done {
+        revision: u64,
+        result: Result<TakeMotion, String>,
+    },
+    Live(LiveFrame),
+    LiveFailed(String),
+}
+
+enum Job {
+    Whole {
+        revision: u64,
+        session: Box<Session>,
+    },
+    LiveStart {
+        style: usize,
+        yaw: f32,
+    },
+    LiveStep {
+        input: InputFrame,
+        target_yaw: f32,
+    },
+    LiveStop,
+}
+
+/// Which model the worker loads.
+#[derive(Clone, Debug, Default)]
+pub enum ModelSource {
+    #[default]
+    Builtin,
+    Dir(std::path::PathBuf),
+}
+
+/// The UI side of the worker.
+pub struct SynthWorker {
+    tx: Sender<Job>,
+    rx: Receiver<Reply>,
+    latest: Arc<AtomicU64>,
+}
+
+impl SynthWorker {
+    /// Starts the thread; it loads the model and answers [`Reply::Ready`]
+    /// or [`Reply::LoadFailed`]. `repaint` is poked on every reply so that
+    /// an idle UI wakes up.
+    pub fn spawn(source: ModelSource, repaint: Option<egui::Context>) -> Self {
+        let (tx, job_rx) = channel();
+        let (reply_tx, rx) = channel();
+        let latest = Arc::new(AtomicU64::new(0));
+        let latest_w = latest.clone();
+        let spawned = std::thread::Builder::new()
+            .name("fingerwalk-synth".into())
+            .spawn(move || {
+                let send = |r: Reply| {
+                    let _ = reply_tx.send(r);
+                    if let Some(ctx) = &repaint {
+                        ctx.request_repaint();
+                    }
+                };
+                let loaded = match &source {
+                    ModelSource::Builtin => Model::builtin(),
+                    ModelSource::Dir(d) => Model::from_dir(d),
+                };
+                match loaded {
+                    Ok(model) => {
+                        send(Reply::Ready(ModelInfo {
+                            skeleton: model.skeleton.clone(),
+                            rig: model.rig.clone(),
+                            styles: model.meta.styles.clone(),
+                            fps: model.meta.fps,
+                        }));
+                        worker_loop(model, &job_rx, &latest_w, &send);
+                    }
+                    Err(e) => send(Reply::LoadFailed(e.to_string())),
+                }
+            });
+        let (dead_tx, dead_rx) = channel();
+        let rx = match spawned {
+            Ok(_) => rx,
+            Err(e) => {
+                let _ = dead_tx.send(Reply::LoadFailed(format!(
+                    "cannot start the synthesis thread: {e}"
+                )));
+                dead_rx
+            }
+        };
+        Self { tx, rx, latest }
+    }
+
+    /// Asks for the whole take; an older request still running is dropped.
+    pub fn synthesize(&self, revision: u64, session: Session) {
+        self.latest.store(revision, Ordering::SeqCst);
+        let _ = self.tx.send(Job::Whole {
+            revision,
+            session: Box::new(session),
+        });
+    }
+
+    pub fn live_start(&self, style: usize, yaw: f32) {
+        let _ = self.tx.send(Job::LiveStart { style, yaw });
+    }
+
+    pub fn live_step(&self, input: InputFrame, target_yaw: f32) {
+        let _ = self.tx.send(Job::LiveStep { input, target_yaw });
+    }
+
+    pub fn live_stop(&self) {
+        let _ = self.tx.send(Job::LiveStop);
+    }
+
+    pub fn try_recv(&self) -> Option<Reply> {
+        self.rx.try_recv().ok()
+    }
+}
+
+fn worker_loop(mut model: Model, jobs: &Receiver<Job>, latest: &AtomicU64, send: &dyn Fn(Reply)) {
+    let mut pending: Option<Job> = None;
+    loop {
+        let job = match pending.take() {
+            Some(j) => j,
+            None => match jobs.recv() {
+                Ok(j) => j,
+                Err(_) => return,
+            },
+        };
+        match job {
+            Job::Whole { revision, session } => {
+                if latest.load(Ordering::SeqCst) != revision {
+                    continue;
+                }
+                if let Some(result) = whole_take(&mut model, &session, revision, latest, send) {
+                    send(Reply::Done { revision, result });
+                }
+            }
+            Job::LiveStart { style, yaw } => {
+                pending = live(&mut model, style, yaw, jobs, send);
+            }
+            Job::LiveStep { .. } | Job::LiveStop => {}
+        }
+    }
+}
+
+/// Runs the live stream until [`Job::LiveStop`]; a whole-take request that
+/// arrives meanwhile is handed back to run afterwards.
+fn live(
+    model: &mut Model,
+    style: usize,
+    yaw: f32,
+    jobs: &Receiver<Job>,
+    send: &dyn Fn(Reply),
+) -> Option<Job> {
+    let mut stream = Stream::new(model, style, yaw);
+    let mut deferred = None;
+    let (mut t, mut r) = (Vec::new(), Vec::new());
+    let mut failed = false;
+    loop {
+        let job = match jobs.recv() {
+            Ok(j) => j,
+            Err(_) => return None,
+        };
+        match job {
+            Job::LiveStep { input, target_yaw } => {
+                if failed {
+                    continue;
+                }
+                let start = Instant::now();
+                match stream.step(&input, target_yaw) {
+                    Ok(frame) => {
+                        let frame = frame.clone();
+                        stream.model().pose_frame(&frame, &mut t, &mut r);
+                        send(Reply::Live(LiveFrame {
+                            origin: frame.origin,
+                            yaw: frame.yaw,
+                            translations: t.clone(),
+                            rotations: r.clone(),
+                            step_time: start.elapsed(),
+                        }));
+                    }
+                    Err(e) => {
+                        failed = true;
+                        send(Reply::LiveFailed(e));
+                    }
+                }
+            }
+            Job::LiveStop => return deferred,
+            // A new take while one is live: start over (the outer loop
+            // makes the new stream).
+            restart @ Job::LiveStart { .. } => return Some(restart),
+            w @ Job::Whole { .. } => deferred = Some(w),
+        }
+    }
+}
+
+/// The whole take, as [`fingerwalk_core::synth::synthesize`] does it (the
+/// same stream, lookahead and clean-up), with progress and cancellation.
+/// None when a newer request superseded this one.
+fn whole_take(
+    model: &mut Model,
+    session: &Session,
+    revision: u64,
+    latest: &AtomicU64,
+    send: &dyn Fn(Reply),
+) -> Option<Result<TakeMotion, String>> {
+    let start = Instant::now();
+    if (session.fps() - model.meta.fps).abs() > 1e-3 {
+        return Some(Err(format!(
+            "the session is at {} fps but the model was trained at {} fps",
+            session.fps(),
+            model.meta.fps
+        )));
+    }
+    let style = match model.session_style(session) {
+        Ok(s) => s,
+        Err(e) => return Some(Err(e.to_string())),
+    };
+    let inputs = session_inputs(session);
+    let n = inputs.len();
+    if n < 2 {
+        return Some(Err(format!(
+            "the take has {n} frame(s); at least 2 are needed"
+        )));
+    }
+    let lookahead = model.meta.lookahead_frames;
+    let fps = model.meta.fps;
+    let mut frames = Vec::with_capacity(n);
+    {
+        let mut stream = Stream::new(model, style, inputs[0].target_yaw);
+        frames.push(stream.current().clone());
+        for i in 0..n - 1 {
+            if i % 32 == 0 {
+                if latest.load(Ordering::SeqCst) != revision {
+                    return None;
+                }
+                send(Reply::Progress {
+                    revision,
+                    done: i,
+                    total: n,
+                });
+            }
+            match stream.step(&inputs[i + 1], target_ahead(&inputs, i, lookahead)) {
+                Ok(f) => frames.push(f.clone()),
+                Err(e) => return Some(Err(format!("frame {}: {e}", i + 1))),
+            }
+        }
+    }
+    let name = if session.metadata().name.is_empty() {
+        "take".to_string()
+    } else {
+        session.metadata().name.clone()
+    };
+    let raw = motion_from_frames(model, &frames, &name, fps);
+    let contacts = [0, 1].map(|k| inputs.iter().map(|f| f.contact[k]).collect::<Vec<bool>>());
+    let cleaned = foot_lock(&raw, &model.rig, &contacts);
+    Some(Ok(TakeMotion {
+        revision,
+        raw: Arc::new(raw),
+        cleaned: Arc::new(cleaned),
+        contacts,
+        elapsed: start.elapsed(),
+    }))
+}
+
+/// Drains every reply available now.
+pub fn drain(worker: &SynthWorker) -> Vec<Reply> {
+    let mut out = Vec::new();
+    loop {
+        match worker.rx.try_recv() {
+            Ok(r) => out.push(r),
+            Err(TryRecvError::Empty | TryRecvError::Disconnected) => return out,
+        }
+    }
+}

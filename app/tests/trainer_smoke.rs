@@ -1,0 +1,127 @@
+//! The trainer's smoke test: a tiny dataset made by `fingerwalk dataset`
+//! from project-made clips, a few training steps, ONNX export, then the
+//! exported networks loaded with tract from Rust: outputs equal PyTorch's
+//! within 1e-4, and a short session synthesizes.
+//!
+//! Needs the trainer's venv (`tools/install-trainer.sh`, path in
+//! `FINGERWALK_VENV`); skips with a message without it, unless
+//! `FINGERWALK_REQUIRE_TRAINER=1` (as in CI) makes that a failure.
+
+#![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
+
+use std::path::PathBuf;
+use std::process::Command;
+
+use fingerwalk_core::generator::{GeneratorParams, generate};
+use fingerwalk_core::synth::{self, Model, SynthOptions};
+use fingerwalk_tests::{scratch_dir, walking_bvh, workspace_root};
+
+fn venv_python() -> Option<PathBuf> {
+    let venv = std::env::var_os("FINGERWALK_VENV")
+        .map(PathBuf::from)
+        .or_else(|| {
+            std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache/fingerwalk/venv"))
+        })?;
+    let py = venv.join("bin/python");
+    py.exists().then_some(py)
+}
+
+fn f32s(v: &serde_json::Value) -> Vec<f32> {
+    v.as_array()
+        .expect("array")
+        .iter()
+        .map(|x| x.as_f64().expect("number") as f32)
+        .collect()
+}
+
+#[test]
+fn trainer_smoke_test() {
+    let Some(python) = venv_python() else {
+        let msg = "trainer venv not found (run tools/install-trainer.sh and set FINGERWALK_VENV)";
+        if std::env::var_os("FINGERWALK_REQUIRE_TRAINER").is_some_and(|v| v == "1") {
+            panic!("{msg}");
+        }
+        eprintln!("SKIPPED: {msg}");
+        return;
+    };
+    let root = scratch_dir("trainer-smoke");
+    let clips = root.join("clips");
+    std::fs::create_dir_all(&clips).expect("dir");
+    for (i, style) in ["normal", "elderly", "active", "normal"].iter().enumerate() {
+        let name = format!("dataset-2_walk_{style}_{i:03}.bvh");
+        std::fs::write(clips.join(name), walking_bvh(70 + 10 * i)).expect("write clip");
+    }
+    let data = root.join("tiny");
+    let st = Command::new(env!("CARGO_BIN_EXE_fingerwalk"))
+        .args(["dataset", "--bvh"])
+        .arg(&clips)
+        .arg("-o")
+        .arg(&data)
+        .args(["--val-fraction", "0.5"])
+        .status()
+        .expect("run fingerwalk dataset");
+    assert!(st.success(), "fingerwalk dataset failed");
+    let out = root.join("model");
+    let o = Command::new(&python)
+        .current_dir(workspace_root())
+        .args(["-m", "training.train", "--data"])
+        .arg(data.with_extension("safetensors"))
+        .arg("--out")
+        .arg(&out)
+        .args([
+            "--max-steps",
+            "3",
+            "--batch",
+            "4",
+            "--window",
+            "12",
+            "--warmup-frames",
+            "2",
+            "--val-every",
+            "2",
+            "--threads",
+            "1",
+            "--hidden",
+            "32",
+            "--experts",
+            "4",
+        ])
+        .output()
+        .expect("run the trainer");
+    let log = format!(
+        "{}\n{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(o.status.success(), "trainer failed:\n{log}");
+    assert!(log.contains("ONNX vs PyTorch"), "{log}");
+
+    // tract from Rust against the PyTorch outputs recorded by the export.
+    let mut model = Model::from_dir(&out).expect("exported model loads in tract");
+    let check: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("check.json")).expect("check.json"))
+            .expect("json");
+    let mut worst = 0f32;
+    for fr in check["frames"].as_array().expect("frames") {
+        let (mv, p) = (&fr["movement"], &fr["pose"]);
+        let (rd, h) = model
+            .run_movement(&f32s(&mv["x"]), &f32s(&mv["h"]))
+            .expect("movement");
+        let want_m = [f32s(&mv["root_delta"]), f32s(&mv["h_out"])].concat();
+        let [s, hg, w] = model
+            .run_pose(&f32s(&p["x_gate"]), &f32s(&p["h"]), &f32s(&p["x"]))
+            .expect("pose");
+        let want_p = [f32s(&p["state"]), f32s(&p["h_out"]), f32s(&p["weights"])].concat();
+        let got = rd.iter().chain(&h).chain(&s).chain(&hg).chain(&w);
+        for (a, b) in got.zip(want_m.iter().chain(&want_p)) {
+            worst = worst.max((a - b).abs());
+        }
+    }
+    eprintln!("trainer smoke: tract vs PyTorch max abs difference {worst:.3e}");
+    assert!(worst < 1e-4, "tract differs from PyTorch by {worst}");
+    let mut p = GeneratorParams::walk();
+    p.duration_secs = 2.0;
+    p.style = None;
+    let r = synth::synthesize(&mut model, &generate(&p), SynthOptions::default()).expect("synth");
+    assert!(r.raw.frame_count() > 50);
+}

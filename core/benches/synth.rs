@@ -1,0 +1,67 @@
+//! Per-frame cost of the two networks in tract (one thread, batch 1), and a
+//! 60 s take (1800 frames) synthesized whole. Compare with onnxruntime on
+//! the same files: `tools/bench-synth.sh` runs both and prints the ratio.
+
+use std::time::Instant;
+
+use fingerwalk_core::generator::{GeneratorParams, generate};
+use fingerwalk_core::synth::{self, Model, SynthOptions};
+
+fn main() {
+    let mut model = Model::builtin().expect("built-in model");
+    let mx = model.meta.movement.inputs["x"].iter().product::<usize>();
+    let mh = model.meta.movement.inputs["h"].iter().product::<usize>();
+    let gx = model.meta.pose.inputs["x_gate"].iter().product::<usize>();
+    let gh = model.meta.pose.inputs["h"].iter().product::<usize>();
+    let px = model.meta.pose.inputs["x"].iter().product::<usize>();
+    let x_m: Vec<f32> = (0..mx)
+        .map(|i| ((i * 7919) % 13) as f32 * 0.1 - 0.6)
+        .collect();
+    let x_g: Vec<f32> = (0..gx)
+        .map(|i| ((i * 104729) % 11) as f32 * 0.1 - 0.5)
+        .collect();
+    let x_p: Vec<f32> = (0..px)
+        .map(|i| ((i * 1299709) % 17) as f32 * 0.1 - 0.8)
+        .collect();
+    let mut h_m = vec![0.0; mh];
+    let mut h_g = vec![0.0; gh];
+    let frames = 3000;
+    for _ in 0..200 {
+        h_m = model.run_movement(&x_m, &h_m).expect("movement").1;
+        h_g = model.run_pose(&x_g, &h_g, &x_p).expect("pose")[1].clone();
+    }
+    let t0 = Instant::now();
+    for _ in 0..frames {
+        h_m = model.run_movement(&x_m, &h_m).expect("movement").1;
+    }
+    let t1 = Instant::now();
+    for _ in 0..frames {
+        h_g = model.run_pose(&x_g, &h_g, &x_p).expect("pose")[1].clone();
+    }
+    let t2 = Instant::now();
+    let m_us = (t1 - t0).as_secs_f64() / frames as f64 * 1e6;
+    let p_us = (t2 - t1).as_secs_f64() / frames as f64 * 1e6;
+    println!(
+        "tract 0.23, 1 thread: movement {m_us:.1} us/frame, pose {p_us:.1} us/frame, both {:.1} us/frame",
+        m_us + p_us
+    );
+    println!(
+        "parameters: movement {}, pose {}",
+        model.meta.movement.parameters, model.meta.pose.parameters
+    );
+    let mut p = GeneratorParams::walk_with_turn();
+    p.duration_secs = 60.0;
+    let session = generate(&p);
+    let t = Instant::now();
+    let r = synth::synthesize(&mut model, &session, SynthOptions::default()).expect("synth");
+    let secs = t.elapsed().as_secs_f64();
+    println!(
+        "60 s take: {} frames in {secs:.3} s ({:.1} us/frame, foot lock included)",
+        r.cleaned.frame_count(),
+        secs * 1e6 / r.cleaned.frame_count() as f64
+    );
+    println!(
+        "{{\"tract_us_per_frame\": {{\"movement\": {m_us:.2}, \"pose\": {p_us:.2}, \"both\": {:.2}}}}}",
+        m_us + p_us
+    );
+}

@@ -1,0 +1,82 @@
+//! Comparing two motions frame by frame by evaluated joint positions and
+//! rotations: what `fingerwalk diff` and the golden tests on exported
+//! animations rely on. Joints are matched by name, so two exports of one
+//! clip compare even if one format adds or reorders joints.
+
+use crate::{Motion, Rigid};
+
+/// The worst differences found.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DiffReport {
+    pub frames: usize,
+    pub joints: usize,
+    /// Largest world position difference (metres), and where.
+    pub max_position_m: f32,
+    pub max_position_at: (usize, String),
+    /// Largest world rotation difference (radians), and where.
+    pub max_rotation_rad: f32,
+    pub max_rotation_at: (usize, String),
+    pub mean_position_m: f32,
+}
+
+/// Why two motions cannot be compared at all.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum CompareError {
+    #[error("frame counts differ: {0} and {1}")]
+    Frames(usize, usize),
+    #[error("joint '{0}' of the first is missing from the second")]
+    MissingJoint(String),
+    #[error("no joints to compare")]
+    NoJoints,
+}
+
+pub fn compare(a: &Motion, b: &Motion) -> Result<DiffReport, CompareError> {
+    if a.frame_count() != b.frame_count() {
+        return Err(CompareError::Frames(a.frame_count(), b.frame_count()));
+    }
+    let pairs: Vec<(usize, usize)> = a
+        .skeleton()
+        .joints()
+        .iter()
+        .enumerate()
+        .map(|(i, j)| {
+            b.skeleton()
+                .find(&j.name)
+                .map(|k| (i, k))
+                .ok_or_else(|| CompareError::MissingJoint(j.name.clone()))
+        })
+        .collect::<Result<_, _>>()?;
+    if pairs.is_empty() {
+        return Err(CompareError::NoJoints);
+    }
+    let (mut wa, mut wb): (Vec<Rigid>, Vec<Rigid>) = (Vec::new(), Vec::new());
+    let mut r = DiffReport {
+        frames: a.frame_count(),
+        joints: pairs.len(),
+        max_position_m: 0.0,
+        max_position_at: (0, a.skeleton().joint(pairs[0].0).name.clone()),
+        max_rotation_rad: 0.0,
+        max_rotation_at: (0, a.skeleton().joint(pairs[0].0).name.clone()),
+        mean_position_m: 0.0,
+    };
+    let mut sum = 0.0f64;
+    for f in 0..a.frame_count() {
+        a.world_transforms(f, &mut wa);
+        b.world_transforms(f, &mut wb);
+        for &(i, k) in &pairs {
+            let d = wa[i].translation.distance(wb[k].translation);
+            sum += d as f64;
+            if d > r.max_position_m || d.is_nan() {
+                r.max_position_m = d;
+                r.max_position_at = (f, a.skeleton().joint(i).name.clone());
+            }
+            let rot = wa[i].rotation.angle_between(wb[k].rotation);
+            if rot > r.max_rotation_rad {
+                r.max_rotation_rad = rot;
+                r.max_rotation_at = (f, a.skeleton().joint(i).name.clone());
+            }
+        }
+    }
+    r.mean_position_m = (sum / (a.frame_count() * pairs.len()).max(1) as f64) as f32;
+    Ok(r)
+}

@@ -1,0 +1,234 @@
+//! Synthesis: a session becomes motion. The session is turned into
+//! per-frame network inputs ([`crate::mocap_session::session_inputs`]), the
+//! movement and pose networks run frame by frame ([`Stream`]), the states
+//! are posed on the model's skeleton (bone lengths exact), and an optional
+//! foot-lock clean-up holds planted feet in place.
+
+mod footlock;
+mod model;
+mod onnx;
+mod stream;
+
+use std::time::{Duration, Instant};
+
+use glam::{Quat, Vec3};
+
+pub use footlock::{BLEND_FRAMES, foot_lock};
+pub use model::{CONTACT_DIM, Model, ModelError, ModelFiles, ModelMeta, TARGET_DIM, builtin_files};
+pub use stream::{Stream, SynthFrame};
+
+use crate::features::InputFrame;
+use crate::mocap_session::session_inputs;
+use crate::session::Session;
+use crate::{Motion, Rigid};
+
+/// Errors of synthesis.
+#[derive(Debug, thiserror::Error)]
+pub enum SynthError {
+    #[error("the session is at {session} fps but the model was trained at {model} fps")]
+    Fps { session: f32, model: f32 },
+    #[error("unknown style '{style}' (the model knows: {known})")]
+    UnknownStyle { style: String, known: String },
+    #[error("the session has {0} frame(s); at least 2 are needed")]
+    TooShort(usize),
+    #[error("frame {frame}: {message}")]
+    Network { frame: usize, message: String },
+}
+
+/// Options of a whole-take synthesis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SynthOptions {
+    /// Run the foot-lock clean-up (the raw output is kept as well).
+    pub foot_lock: bool,
+}
+
+impl Default for SynthOptions {
+    fn default() -> Self {
+        Self { foot_lock: true }
+    }
+}
+
+/// The result of a whole take.
+#[derive(Clone, Debug)]
+pub struct Synthesis {
+    /// Straight from the networks.
+    pub raw: Motion,
+    /// After the foot-lock clean-up (equal to `raw` when it is off).
+    pub cleaned: Motion,
+    /// The per-frame network inputs that were used.
+    pub inputs: Vec<InputFrame>,
+    /// Time spent in the networks and posing (not the clean-up).
+    pub network_time: Duration,
+    pub total_time: Duration,
+}
+
+impl Model {
+    /// Local translations and rotations of every skeleton joint for one
+    /// synthesized frame. Joints above the hips keep their rest transform;
+    /// every joint below keeps its rest offset (bone lengths exact).
+    pub fn pose_frame(
+        &self,
+        frame: &SynthFrame,
+        translations: &mut Vec<Vec3>,
+        rotations: &mut Vec<Quat>,
+    ) {
+        let sk = &self.skeleton;
+        let (local_rot, hips_char) = self.layout.decode(&frame.state);
+        translations.clear();
+        rotations.clear();
+        translations.extend(sk.joints().iter().map(|j| j.offset));
+        rotations.extend(std::iter::repeat_n(Quat::IDENTITY, sk.len()));
+        for (k, &j) in self.layout.joints.iter().enumerate().skip(1) {
+            rotations[j] = local_rot[k];
+        }
+        let hips = self.layout.joints[0];
+        let world_hips = frame
+            .world_from_character()
+            .mul(&Rigid::new(local_rot[0], hips_char));
+        // Rest world transform of the hips' parent chain.
+        let mut parent_world = Rigid::IDENTITY;
+        let mut chain = Vec::new();
+        let mut p = sk.parent(hips);
+        while let Some(j) = p {
+            chain.push(j);
+            p = sk.parent(j);
+        }
+        for &j in chain.iter().rev() {
+            parent_world = parent_world.mul(&Rigid::new(Quat::IDENTITY, sk.joint(j).offset));
+        }
+        let local = parent_world.inverse().mul(&world_hips);
+        translations[hips] = local.translation;
+        rotations[hips] = local.rotation;
+    }
+
+    /// Style index of a session, or a clear error for an unknown style.
+    pub fn session_style(&self, session: &Session) -> Result<usize, SynthError> {
+        self.style_index(session.style())
+            .ok_or_else(|| SynthError::UnknownStyle {
+                style: session.style().unwrap_or_default().to_string(),
+                known: self.meta.styles.join(", "),
+            })
+    }
+}
+
+/// The target facing used at step `i` (predicting frame `i + 1`): the
+/// input's target `lookahead` frames ahead of `i`, clamped to the take.
+pub fn target_ahead(inputs: &[InputFrame], i: usize, lookahead: usize) -> f32 {
+    inputs[(i + lookahead).min(inputs.len() - 1)].target_yaw
+}
+
+/// The first state of a take other than the standing pose: the character
+/// state and previous root motion of a clip's first frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Start {
+    pub state: Vec<f32>,
+    pub root_delta: [f32; 3],
+}
+
+/// Synthesizes a whole take.
+pub fn synthesize(
+    model: &mut Model,
+    session: &Session,
+    options: SynthOptions,
+) -> Result<Synthesis, SynthError> {
+    synthesize_from(model, session, options, None)
+}
+
+/// Synthesizes a whole take from a given start (None: standing).
+pub fn synthesize_from(
+    model: &mut Model,
+    session: &Session,
+    options: SynthOptions,
+    start_from: Option<&Start>,
+) -> Result<Synthesis, SynthError> {
+    let start = Instant::now();
+    if (session.fps() - model.meta.fps).abs() > 1e-3 {
+        return Err(SynthError::Fps {
+            session: session.fps(),
+            model: model.meta.fps,
+        });
+    }
+    let style = model.session_style(session)?;
+    let inputs = session_inputs(session);
+    let n = inputs.len();
+    if n < 2 {
+        return Err(SynthError::TooShort(n));
+    }
+    let name = if session.metadata().name.is_empty() {
+        "take".to_string()
+    } else {
+        session.metadata().name.clone()
+    };
+    let raw = run_inputs_from(model, &inputs, style, &name, start_from)?;
+    let network_time = start.elapsed();
+    let cleaned = if options.foot_lock {
+        let contacts = [0, 1].map(|k| inputs.iter().map(|f| f.contact[k]).collect());
+        foot_lock(&raw, &model.rig, &contacts)
+    } else {
+        raw.clone()
+    };
+    Ok(Synthesis {
+        raw,
+        cleaned,
+        inputs,
+        network_time,
+        total_time: start.elapsed(),
+    })
+}
+
+/// Runs the stream over prepared inputs and poses every frame.
+pub fn run_inputs(
+    model: &mut Model,
+    inputs: &[InputFrame],
+    style: usize,
+    name: &str,
+) -> Result<Motion, SynthError> {
+    run_inputs_from(model, inputs, style, name, None)
+}
+
+/// [`run_inputs`] from a given start (None: standing).
+pub fn run_inputs_from(
+    model: &mut Model,
+    inputs: &[InputFrame],
+    style: usize,
+    name: &str,
+    start_from: Option<&Start>,
+) -> Result<Motion, SynthError> {
+    let n = inputs.len();
+    let lookahead = model.meta.lookahead_frames;
+    let fps = model.meta.fps;
+    let mut frames = Vec::with_capacity(n);
+    {
+        let mut stream = Stream::new(model, style, inputs[0].target_yaw);
+        if let Some(s) = start_from {
+            stream = stream.with_start(&s.state, s.root_delta);
+        }
+        frames.push(stream.current().clone());
+        for i in 0..n - 1 {
+            let f = stream
+                .step(&inputs[i + 1], target_ahead(inputs, i, lookahead))
+                .map_err(|message| SynthError::Network {
+                    frame: i + 1,
+                    message,
+                })?;
+            frames.push(f.clone());
+        }
+    }
+    Ok(motion_from_frames(model, &frames, name, fps))
+}
+
+/// Poses synthesized frames on the model's skeleton.
+pub fn motion_from_frames(model: &Model, frames: &[SynthFrame], name: &str, fps: f32) -> Motion {
+    let nj = model.skeleton.len();
+    let mut translations = Vec::with_capacity(frames.len() * nj);
+    let mut rotations = Vec::with_capacity(frames.len() * nj);
+    let (mut t, mut r) = (Vec::new(), Vec::new());
+    for f in frames {
+        model.pose_frame(f, &mut t, &mut r);
+        translations.extend_from_slice(&t);
+        rotations.extend_from_slice(&r);
+    }
+    // Finite by construction (the stream refuses non-finite outputs).
+    Motion::new(name, fps, model.skeleton.clone(), translations, rotations)
+        .expect("synthesized frames are finite")
+}

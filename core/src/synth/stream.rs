@@ -1,0 +1,153 @@
+//! Step-by-step synthesis: the networks run one frame at a time, their
+//! predictions and recurrent state fed back. The whole-take path
+//! ([`super::synthesize`]) drives this same stream, so both give identical
+//! frames for the same input.
+//!
+//! The per-frame inputs mirror the trainer exactly (training/train.py,
+//! `Trainer.rollout`): contacts of the frame being predicted, target facing
+//! `lookahead_frames` ahead relative to the current facing (clamped), style
+//! one-hot, previous root motion, current state.
+
+use glam::{Quat, Vec3};
+
+use super::model::{CONTACT_DIM, Model};
+use crate::Rigid;
+use crate::features::{InputFrame, character_frame, wrap_angle};
+
+/// One synthesized frame: the character frame and the predicted state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SynthFrame {
+    /// World position of the character origin (on the floor).
+    pub origin: Vec3,
+    /// World facing yaw.
+    pub yaw: f32,
+    /// The state vector (character frame), as the pose network gave it.
+    pub state: Vec<f32>,
+    /// Mixture weights of the experts at this frame.
+    pub expert_weights: Vec<f32>,
+}
+
+impl SynthFrame {
+    pub fn world_from_character(&self) -> Rigid {
+        character_frame(self.origin, self.yaw)
+    }
+}
+
+/// Live synthesis state for one take.
+#[derive(Debug)]
+pub struct Stream<'m> {
+    model: &'m mut Model,
+    style: Vec<f32>,
+    h_move: Vec<f32>,
+    h_gate: Vec<f32>,
+    root_delta: [f32; 3],
+    frame: SynthFrame,
+    x_move: Vec<f32>,
+    x_gate: Vec<f32>,
+    x_pose: Vec<f32>,
+}
+
+impl<'m> Stream<'m> {
+    /// Starts at the model's initial (standing) pose at the world origin,
+    /// facing `yaw`. `style` is the one-hot index ([`Model::style_index`]).
+    pub fn new(model: &'m mut Model, style: usize, yaw: f32) -> Self {
+        let mut one_hot = vec![0.0; model.style_count()];
+        if let Some(v) = one_hot.get_mut(style) {
+            *v = 1.0;
+        }
+        let h_move = vec![0.0; model.move_hidden.iter().product()];
+        let h_gate = vec![0.0; model.gate_hidden.iter().product()];
+        let frame = SynthFrame {
+            origin: Vec3::ZERO,
+            yaw,
+            state: model.meta.initial_state.clone(),
+            expert_weights: Vec::new(),
+        };
+        Self {
+            model,
+            style: one_hot,
+            h_move,
+            h_gate,
+            root_delta: [0.0; 3],
+            frame,
+            x_move: Vec::new(),
+            x_gate: Vec::new(),
+            x_pose: Vec::new(),
+        }
+    }
+
+    /// Starts from a given state and previous root motion instead of the
+    /// standing pose: re-synthesizing a mocap clip from its own first frame
+    /// (as in training, where every window starts from the data).
+    pub fn with_start(mut self, state: &[f32], root_delta: [f32; 3]) -> Self {
+        if state.len() == self.frame.state.len() && state.iter().all(|v| v.is_finite()) {
+            self.frame.state = state.to_vec();
+            self.root_delta = root_delta;
+        }
+        self
+    }
+
+    /// The current frame (the initial pose before the first step).
+    pub fn current(&self) -> &SynthFrame {
+        &self.frame
+    }
+
+    pub fn model(&self) -> &Model {
+        self.model
+    }
+
+    /// Advances one frame. `next` holds the finger input of the frame being
+    /// made; `target_yaw` is the wanted facing `lookahead_frames` ahead (the
+    /// steering curve there; while recording live, its current value).
+    pub fn step(&mut self, next: &InputFrame, target_yaw: f32) -> Result<&SynthFrame, String> {
+        let mut contact = [0f32; CONTACT_DIM];
+        for k in 0..2 {
+            if next.contact[k] {
+                contact[k] = 1.0;
+                contact[2 + 2 * k] = next.pad[k].x;
+                contact[3 + 2 * k] = next.pad[k].y;
+            }
+        }
+        let max_turn = self.model.meta.max_turn_rad;
+        let rel = wrap_angle(target_yaw - self.frame.yaw).clamp(-max_turn, max_turn);
+        let target = [rel.sin(), rel.cos()];
+
+        self.x_move.clear();
+        self.x_move.extend_from_slice(&self.root_delta);
+        self.x_move.extend_from_slice(&contact);
+        self.x_move.extend_from_slice(&target);
+        self.x_move.extend_from_slice(&self.style);
+        let mut move_out = [Vec::new(), Vec::new()];
+        self.model
+            .movement
+            .run(&[&self.x_move, &self.h_move], &mut move_out)?;
+        let rd = [move_out[0][0], move_out[0][1], move_out[0][2]];
+        self.h_move = std::mem::take(&mut move_out[1]);
+
+        self.x_gate.clear();
+        self.x_gate.extend_from_slice(&contact);
+        self.x_gate.extend_from_slice(&self.style);
+        self.x_pose.clear();
+        self.x_pose.extend_from_slice(&contact);
+        self.x_pose.extend_from_slice(&target);
+        self.x_pose.extend_from_slice(&self.frame.state);
+        self.x_pose.extend_from_slice(&self.style);
+        self.x_pose.extend_from_slice(&rd);
+        let mut pose_out = [Vec::new(), Vec::new(), Vec::new()];
+        self.model
+            .pose
+            .run(&[&self.x_gate, &self.h_gate, &self.x_pose], &mut pose_out)?;
+        if pose_out[0].iter().any(|v| !v.is_finite()) || rd.iter().any(|v| !v.is_finite()) {
+            return Err("the networks produced a non-finite value".into());
+        }
+        let [state, h_gate, weights] = pose_out;
+        self.h_gate = h_gate;
+        // Advance the character frame by the predicted root motion.
+        self.frame.origin += Quat::from_rotation_y(self.frame.yaw) * Vec3::new(rd[0], 0.0, rd[1]);
+        self.frame.yaw += rd[2];
+        self.frame.state = state;
+        self.frame.expert_weights = weights;
+        self.root_delta = rd;
+        Ok(&self.frame)
+    }
+}

@@ -1,0 +1,313 @@
+//! Rendered frames of a take: the character (the same body mesh as the glTF
+//! export, skinned and shaded), the ground grid, footprints coloured per
+//! foot (left green, right red) and optionally the root path, to RGBA
+//! images. Software only (no GPU, no display), anti-aliased by
+//! supersampling, deterministic. The editor viewport draws with this too,
+//! so what the animator sees is what the frames show.
+
+pub mod camera;
+mod raster;
+
+use std::path::{Path, PathBuf};
+
+use fingerwalk_core::features::{self, runs};
+use fingerwalk_core::rig::Rig;
+use fingerwalk_core::{Motion, Quat, Rigid, Vec3};
+use glam::Mat4;
+
+pub use camera::{Camera, CameraPreset};
+use raster::{GroundLook, Target};
+
+use crate::body::{self, BodyMesh};
+
+/// Background of the frames.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Background {
+    /// Sky and floor transparent; grid, footprints, shadow and character drawn.
+    Transparent,
+    /// A solid sky colour (sRGB) above a light floor.
+    Solid([u8; 3]),
+}
+
+/// How to render.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RenderOptions {
+    pub width: u32,
+    pub height: u32,
+    pub camera: CameraPreset,
+    /// 35 mm-equivalent focal length.
+    pub focal_mm: f32,
+    pub background: Background,
+    pub show_path: bool,
+    /// Samples per pixel along each axis (2 = 4 samples).
+    pub supersample: u32,
+}
+
+impl Default for RenderOptions {
+    fn default() -> Self {
+        Self {
+            width: 1280,
+            height: 720,
+            camera: CameraPreset::Follow,
+            focal_mm: 35.0,
+            background: Background::Solid([236, 239, 243]),
+            show_path: true,
+            supersample: 2,
+        }
+    }
+}
+
+/// Largest image side accepted (the issue asks for at least 1920x1080).
+pub const MAX_SIDE: u32 = 8192;
+
+/// Why rendering cannot start.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum RenderError {
+    #[error("image size {0}x{1} is invalid (each side 1..={MAX_SIDE})")]
+    Size(u32, u32),
+    #[error("focal length {0} mm is invalid (must be 5..=500)")]
+    Focal(f32),
+    #[error("supersampling {0} is invalid (1..=4)")]
+    Supersample(u32),
+}
+
+impl RenderOptions {
+    pub fn check(&self) -> Result<(), RenderError> {
+        if self.width == 0 || self.height == 0 || self.width > MAX_SIDE || self.height > MAX_SIDE {
+            return Err(RenderError::Size(self.width, self.height));
+        }
+        if !(5.0..=500.0).contains(&self.focal_mm) {
+            return Err(RenderError::Focal(self.focal_mm));
+        }
+        if !(1..=4).contains(&self.supersample) {
+            return Err(RenderError::Supersample(self.supersample));
+        }
+        Ok(())
+    }
+}
+
+/// A footprint on the floor.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Footprint {
+    /// Ground point (y = 0).
+    pub position: Vec3,
+    /// Direction the foot points (heel to toe), yaw about +Y from +Z.
+    pub yaw: f32,
+    /// 0 = left, 1 = right.
+    pub foot: usize,
+}
+
+/// What is drawn: the body mesh and its bind pose, the footprints and the
+/// root path of the whole take.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    mesh: BodyMesh,
+    inverse_bind: Vec<Mat4>,
+    pub footprints: Vec<Footprint>,
+    /// Character origin (hips on the floor) of every frame.
+    pub path: Vec<Vec3>,
+}
+
+impl Scene {
+    /// The scene of a motion; footprints where `contacts` (per foot, per
+    /// frame) say a foot is down, or where the contact detector finds them
+    /// when `contacts` is None.
+    pub fn new(motion: &Motion, contacts: Option<&[Vec<bool>; 2]>) -> Self {
+        let sk = motion.skeleton();
+        let nj = sk.len();
+        // The bind pose of the glTF export: rest offsets, no rotation.
+        let bind = sk.rest_world();
+        let positions: Vec<Vec3> = bind.iter().map(|w| w.translation).collect();
+        let mesh = body::build(sk, &positions);
+        let inverse_bind = bind.iter().map(|w| w.to_mat4().inverse()).collect();
+        let feats = features::compute(motion).ok();
+        let mut footprints = Vec::new();
+        let mut path = Vec::new();
+        if let (Some(f), Ok(rig)) = (&feats, Rig::detect(sk)) {
+            path = f.origin.clone();
+            let detected = f.contacts.clone();
+            let contacts = contacts.unwrap_or(&detected);
+            let mut world = Vec::new();
+            for k in 0..2 {
+                let flags = &contacts[k][..contacts[k].len().min(f.frame_count())];
+                for (a, b) in runs(flags, true) {
+                    let m = (a + b - 1) / 2;
+                    motion.world_transforms(m, &mut world);
+                    let heel_to_toe =
+                        world[rig.toes[k]].translation - world[rig.ankles[k]].translation;
+                    footprints.push(Footprint {
+                        position: (a..b).map(|i| f.foot_world[k][i]).sum::<Vec3>() / (b - a) as f32,
+                        yaw: heel_to_toe.x.atan2(heel_to_toe.z),
+                        foot: k,
+                    });
+                }
+            }
+        } else {
+            let mut world = Vec::new();
+            for fr in 0..motion.frame_count() {
+                motion.world_transforms(fr, &mut world);
+                let r = world.get(nj.min(1)).map_or(Vec3::ZERO, |w| w.translation);
+                path.push(Vec3::new(r.x, 0.0, r.z));
+            }
+        }
+        Self {
+            mesh,
+            inverse_bind,
+            footprints,
+            path,
+        }
+    }
+}
+
+fn srgb_to_linear(c: u8) -> f32 {
+    let v = c as f32 / 255.0;
+    if v <= 0.04045 {
+        v / 12.92
+    } else {
+        ((v + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+const LEFT: [f32; 4] = [0.06, 0.45, 0.12, 1.0];
+const RIGHT: [f32; 4] = [0.62, 0.06, 0.05, 1.0];
+const PATH: [f32; 4] = [0.10, 0.22, 0.60, 1.0];
+const BODY: [f32; 3] = [0.55, 0.58, 0.64];
+
+/// Renders frame `frame` of `motion` as 8-bit RGBA (row-major, top row
+/// first): `(width, height, pixels)`.
+pub fn render_frame(
+    scene: &Scene,
+    motion: &Motion,
+    frame: usize,
+    opts: &RenderOptions,
+) -> Result<(u32, u32, Vec<u8>), RenderError> {
+    opts.check()?;
+    let s = opts.supersample;
+    let (w, h) = (opts.width * s, opts.height * s);
+    let mut target = Target::new(w, h);
+    let cam = camera::place(opts.camera, &scene.path, frame, opts.focal_mm);
+    let m = cam.clip_from_world(w, h);
+
+    // Footprints and the path: flat shapes just above the floor.
+    for fp in &scene.footprints {
+        let c = if fp.foot == 0 { LEFT } else { RIGHT };
+        footprint_triangles(&mut target, &m, fp, c);
+    }
+    if opts.show_path && scene.path.len() > 1 {
+        let step = (scene.path.len() / 400).max(1);
+        let pts: Vec<Vec3> = scene.path.iter().step_by(step).copied().collect();
+        for seg in pts.windows(2) {
+            let d = seg[1] - seg[0];
+            if d.length() < 1e-4 {
+                continue;
+            }
+            let n = Vec3::new(-d.z, 0.0, d.x).normalize() * 0.012;
+            let y = Vec3::Y * 0.002;
+            let (a, b) = (seg[0] + y, seg[1] + y);
+            target.world_triangle(&m, [a - n, a + n, b + n], [PATH; 3]);
+            target.world_triangle(&m, [a - n, b + n, b - n], [PATH; 3]);
+        }
+    }
+
+    // The character: linear blend skinning of the body mesh.
+    let mut world: Vec<Rigid> = Vec::new();
+    motion.world_transforms(
+        frame.min(motion.frame_count().saturating_sub(1)),
+        &mut world,
+    );
+    let skin: Vec<Mat4> = world
+        .iter()
+        .zip(&scene.inverse_bind)
+        .map(|(w, ib)| w.to_mat4() * *ib)
+        .collect();
+    let light = Vec3::new(0.4, 0.8, 0.45).normalize();
+    let fill = Vec3::new(-0.5, 0.3, -0.6).normalize();
+    let mesh = &scene.mesh;
+    let mut verts: Vec<(Vec3, [f32; 4])> = Vec::with_capacity(mesh.positions.len());
+    for i in 0..mesh.positions.len() {
+        let (mut p, mut n) = (Vec3::ZERO, Vec3::ZERO);
+        for k in 0..4 {
+            let wgt = mesh.weights[i][k];
+            if wgt > 0.0 {
+                let mk = &skin[mesh.joints[i][k] as usize];
+                p += mk.transform_point3(mesh.positions[i]) * wgt;
+                n += mk.transform_vector3(mesh.normals[i]) * wgt;
+            }
+        }
+        let n = n.normalize_or(Vec3::Y);
+        let shade = 0.28 + 0.62 * n.dot(light).max(0.0) + 0.18 * n.dot(fill).max(0.0);
+        verts.push((p, [BODY[0] * shade, BODY[1] * shade, BODY[2] * shade, 1.0]));
+    }
+    for t in mesh.indices.chunks_exact(3) {
+        let (a, b, c) = (
+            verts[t[0] as usize],
+            verts[t[1] as usize],
+            verts[t[2] as usize],
+        );
+        target.world_triangle(&m, [a.0, b.0, c.0], [a.1, b.1, c.1]);
+    }
+
+    let look = match opts.background {
+        Background::Solid(rgb) => {
+            let sky = [
+                srgb_to_linear(rgb[0]),
+                srgb_to_linear(rgb[1]),
+                srgb_to_linear(rgb[2]),
+                1.0,
+            ];
+            GroundLook {
+                floor: [0.62, 0.62, 0.60, 1.0],
+                line: [0.36, 0.36, 0.37, 1.0],
+                sky,
+                spacing: 1.0,
+            }
+        }
+        Background::Transparent => GroundLook {
+            floor: [0.0, 0.0, 0.0, 0.0],
+            line: [0.2, 0.2, 0.2, 0.6],
+            sky: [0.0, 0.0, 0.0, 0.0],
+            spacing: 1.0,
+        },
+    };
+    let hips = world
+        .get(1.min(world.len().saturating_sub(1)))
+        .map(|w| w.translation);
+    target.ground(&cam, &look, hips);
+    Ok(target.downsample(s))
+}
+
+fn footprint_triangles(target: &mut Target, m: &Mat4, fp: &Footprint, c: [f32; 4]) {
+    // A rounded sole, 26 cm by 10 cm, as a fan of 16 triangles.
+    let rot = Quat::from_rotation_y(fp.yaw);
+    let centre = fp.position + Vec3::Y * 0.001;
+    let n = 16;
+    let pt = |i: usize| {
+        let a = i as f32 / n as f32 * std::f32::consts::TAU;
+        let (s, co) = a.sin_cos();
+        // Wider at the toe end (+z).
+        let half_w = if co > 0.0 { 0.05 } else { 0.04 };
+        centre + rot * Vec3::new(s * half_w, 0.0, co * 0.13)
+    };
+    for i in 0..n {
+        target.world_triangle(m, [centre, pt(i), pt(i + 1)], [c; 3]);
+    }
+}
+
+/// Encodes RGBA pixels as PNG (fast compression, deterministic).
+pub fn encode_png(width: u32, height: u32, rgba: &[u8]) -> Result<Vec<u8>, image::ImageError> {
+    use image::ImageEncoder as _;
+    let mut out = Vec::new();
+    image::codecs::png::PngEncoder::new_with_quality(
+        &mut out,
+        image::codecs::png::CompressionType::Fast,
+        image::codecs::png::FilterType::Sub,
+    )
+    .write_image(rgba, width, height, image::ExtendedColorType::Rgba8)?;
+    Ok(out)
+}
+
+/// `DIR/NAME_0001.png` for frame index 0 (Blender's image-sequence naming:
+/// a name, an underscore and a zero-padded number starting at 1).
+pub fn frame_path(dir: &Path, name: &str, frame: usize) -> PathBuf {
+    dir.join(format!("{name}_{:04}.png", frame + 1))
+}

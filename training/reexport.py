@@ -1,0 +1,41 @@
+"""Re-export ONNX + metadata from a training checkpoint (no training):
+
+    python -m training.reexport --data DATA --out models/ [--checkpoint OUT/checkpoint.pt]
+"""
+
+import argparse
+import json
+from pathlib import Path
+
+import torch
+
+from . import export as export_mod
+from .data import Dataset
+from .train import Trainer, parse_args
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__)
+    p.add_argument("--data", required=True)
+    p.add_argument("--out", required=True)
+    p.add_argument("--checkpoint")
+    p.add_argument("--settings", help="model.json of the run, to keep its recorded settings")
+    a = p.parse_args()
+    out = Path(a.out)
+    ckpt = Path(a.checkpoint) if a.checkpoint else out / "checkpoint.pt"
+    d = torch.load(ckpt, weights_only=False)
+    settings = {}
+    if a.settings:
+        settings = json.loads(Path(a.settings).read_text())["training"]["settings"]
+    targs = parse_args(["--data", a.data, "--out", str(out)] + [
+        f"--{k.replace('_', '-')}={v}" for k, v in settings.items()
+        if k in ("hidden", "experts") ])
+    ds = Dataset(a.data)
+    tr = Trainer(targs, ds)
+    tr.load(d)
+    settings = settings or {k: v for k, v in vars(targs).items()}
+    export_mod.export(tr, ds, out, settings)
+
+
+if __name__ == "__main__":
+    main()
