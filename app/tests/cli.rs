@@ -1,0 +1,274 @@
+//! The command line as a user meets it: each subcommand's success path, and
+//! its bad inputs (missing file, wrong format, bad options, unwritable
+//! output) giving exit status 1 and a one-line message naming the problem,
+//! never a panic (101) and never a partial output file.
+
+#![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use fingerwalk_tests::{dataset_train_dir, scratch_dir, walking_bvh, workspace_root};
+
+fn fw(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_fingerwalk"))
+        .args(args)
+        .current_dir(workspace_root())
+        .output()
+        .expect("run fingerwalk")
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// Exit status 1 with one line on stderr that contains `needle`.
+fn assert_user_error(o: &Output, needle: &str) {
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "expected exit 1, got {:?}; stderr: {err}",
+        o.status
+    );
+    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "expected one line, got: {err}");
+    assert!(lines[0].contains(needle), "'{needle}' not in: {}", lines[0]);
+}
+
+fn fixture(dir: &Path) -> PathBuf {
+    let p = dir.join("walk.bvh");
+    std::fs::write(&p, walking_bvh(40)).unwrap();
+    p
+}
+
+#[test]
+fn convert_writes_every_format() {
+    let dir = scratch_dir("cli-convert");
+    let bvh = fixture(&dir);
+    for out in ["a.glb", "a.gltf", "a.bvh"] {
+        let o = fw(&["convert", s(&bvh), "-o", s(&dir.join(out))]);
+        assert!(
+            o.status.success(),
+            "{out}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(dir.join(out).exists());
+    }
+    assert!(dir.join("a.bin").exists(), ".gltf comes with its .bin");
+    // Byte-identical on a second run.
+    let first = std::fs::read(dir.join("a.glb")).unwrap();
+    fw(&["convert", s(&bvh), "-o", s(&dir.join("a.glb"))]);
+    assert_eq!(first, std::fs::read(dir.join("a.glb")).unwrap());
+}
+
+#[test]
+fn convert_bad_inputs() {
+    let dir = scratch_dir("cli-convert-bad");
+    let bvh = fixture(&dir);
+    assert_user_error(
+        &fw(&[
+            "convert",
+            s(&dir.join("missing.bvh")),
+            "-o",
+            s(&dir.join("x.glb")),
+        ]),
+        "missing.bvh",
+    );
+    let bad = dir.join("bad.bvh");
+    std::fs::write(&bad, "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 nan\n").unwrap();
+    assert_user_error(
+        &fw(&["convert", s(&bad), "-o", s(&dir.join("x.glb"))]),
+        "bad.bvh:4",
+    );
+    assert_user_error(
+        &fw(&["convert", s(&bvh), "-o", s(&dir.join("x.fbx"))]),
+        "unknown output format",
+    );
+    assert_user_error(
+        &fw(&["convert", s(&bvh), "-o", "/nonexistent-dir/x.glb"]),
+        "/nonexistent-dir/x.glb",
+    );
+    // A directory is not a BVH.
+    assert_user_error(
+        &fw(&["convert", s(&dir), "-o", s(&dir.join("x.glb"))]),
+        s(&dir),
+    );
+    // No partial output anywhere.
+    assert!(!dir.join("x.glb").exists() && !dir.join("x.fbx").exists());
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+    // An unknown option is a usage error, not a panic.
+    let o = fw(&["convert", s(&bvh), "--frobnicate"]);
+    assert_eq!(o.status.code(), Some(2), "clap's usage error status");
+}
+
+#[test]
+fn session_synth_render_diff_round() {
+    let dir = scratch_dir("cli-round");
+    let bvh = fixture(&dir);
+    let session = dir.join("walk.fwalk.json");
+    let o = fw(&["session-from-bvh", s(&bvh), "-o", s(&session)]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let glb = dir.join("walk.glb");
+    let o = fw(&["synth", "samples/walk.fwalk.json", "-o", s(&glb), "--stats"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stats = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stats.starts_with("frames 241") && stats.contains("us/frame"),
+        "{stats}"
+    );
+    // diff: the same file is the same; the golden export of the sample is
+    // within tolerance; a different take is not.
+    let same = fw(&["diff", s(&glb), s(&glb)]);
+    assert!(same.status.success());
+    let golden = fw(&[
+        "diff",
+        s(&glb),
+        "tests/golden/synth/walk.glb",
+        "--tolerance",
+        "1e-4",
+    ]);
+    assert!(
+        golden.status.success(),
+        "{}",
+        String::from_utf8_lossy(&golden.stdout)
+    );
+    let other = dir.join("run.glb");
+    fw(&["synth", "samples/run.fwalk.json", "-o", s(&other)]);
+    let d = fw(&["diff", s(&glb), s(&other)]);
+    assert_user_error(&d, "differ");
+    // Render two frames with Blender's numbering.
+    let frames = dir.join("frames");
+    let o = fw(&[
+        "render",
+        "samples/walk.fwalk.json",
+        "-o",
+        s(&frames),
+        "--width",
+        "160",
+        "--height",
+        "90",
+        "--range",
+        "1..2",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(frames.join("walk_0001.png").exists() && frames.join("walk_0002.png").exists());
+    assert!(!frames.join("walk_0003.png").exists());
+}
+
+#[test]
+fn bad_sessions_and_options() {
+    let dir = scratch_dir("cli-bad-session");
+    let nan = dir.join("nan.fwalk.json");
+    let text = std::fs::read_to_string(workspace_root().join("samples/walk.fwalk.json")).unwrap();
+    std::fs::write(
+        &nan,
+        text.replacen("\"duration_secs\": 8.0", "\"duration_secs\": NaN", 1),
+    )
+    .unwrap();
+    assert_user_error(
+        &fw(&["synth", s(&nan), "-o", s(&dir.join("x.glb"))]),
+        "nan.fwalk.json",
+    );
+    let v2 = dir.join("v2.fwalk.json");
+    std::fs::write(&v2, text.replacen("\"version\": 1", "\"version\": 2", 1)).unwrap();
+    assert_user_error(
+        &fw(&["synth", s(&v2), "-o", s(&dir.join("x.glb"))]),
+        "version 2",
+    );
+    assert_user_error(
+        &fw(&[
+            "synth",
+            s(&dir.join("none.fwalk.json")),
+            "-o",
+            s(&dir.join("x.glb")),
+        ]),
+        "none.fwalk.json",
+    );
+    assert_user_error(
+        &fw(&[
+            "synth",
+            "samples/walk.fwalk.json",
+            "-o",
+            s(&dir.join("x.glb")),
+            "--model",
+            s(&dir),
+        ]),
+        "model.json",
+    );
+    assert!(!dir.join("x.glb").exists());
+    let r = |extra: &[&str]| {
+        let mut a = vec!["render", "samples/walk.fwalk.json", "-o", s(&dir)];
+        a.extend_from_slice(extra);
+        fw(&a)
+    };
+    assert_user_error(&r(&["--width", "0"]), "image size");
+    assert_eq!(
+        r(&["--camera", "orbit"]).status.code(),
+        Some(2),
+        "unknown camera is a usage error"
+    );
+    assert_user_error(&r(&["--range", "300..400"]), "empty");
+    assert_user_error(&r(&["--range", "5..2"]), "empty");
+    let o = fw(&[
+        "render",
+        "samples/walk.fwalk.json",
+        "-o",
+        "/proc/fingerwalk-frames",
+        "--range",
+        "1..1",
+    ]);
+    assert_user_error(&o, "/proc/fingerwalk-frames");
+    assert_user_error(
+        &fw(&["diff", "samples/walk.fwalk.json", "samples/run.fwalk.json"]),
+        "unknown format",
+    );
+    assert_user_error(
+        &fw(&[
+            "dataset",
+            "--bvh",
+            s(&dir.join("nothing")),
+            "-o",
+            s(&dir.join("d")),
+        ]),
+        "nothing",
+    );
+}
+
+#[test]
+fn eval_on_a_few_validation_takes() {
+    let Some(data) = dataset_train_dir() else {
+        return;
+    };
+    let dir = scratch_dir("cli-eval");
+    let json = dir.join("eval.json");
+    let o = fw(&[
+        "eval",
+        "--bvh",
+        s(&data),
+        "--limit",
+        "4",
+        "--json",
+        s(&json),
+    ]);
+    let table = String::from_utf8_lossy(&o.stdout);
+    println!("{table}");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(table.contains("reference (mocap)") && table.contains("synth_raw"));
+    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    assert_eq!(v["clips"], 4);
+    for row in ["synth", "synth_raw", "reference"] {
+        for key in fingerwalk_core::metrics::KEYS {
+            assert!(
+                v[row][key].as_f64().is_some_and(f64::is_finite),
+                "{row}.{key}"
+            );
+        }
+    }
+    assert_eq!(v["reference"]["mpjpe_cm"], 0.0);
+}
