@@ -45,7 +45,7 @@ fi
 bin="${FINGERWALK_BIN:-}"
 if [ -z "$bin" ]; then
     (cd "$root" && cargo build -p fingerwalk --bin fingerwalk)
-    bin="$root/target/debug/fingerwalk"
+    bin="${CARGO_TARGET_DIR:-$root/target}/debug/fingerwalk"
 fi
 
 # A fresh data folder: no remembered window state, no recovery prompt.

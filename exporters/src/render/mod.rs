@@ -184,14 +184,39 @@ pub fn render_frame(
     opts.check()?;
     let s = opts.supersample;
     let (w, h) = (opts.width * s, opts.height * s);
-    let mut target = Target::new(w, h);
+    // One buffer per thread, reused from frame to frame.
+    thread_local! {
+        static TARGET: std::cell::RefCell<Option<Target>> = const { std::cell::RefCell::new(None) };
+    }
+    TARGET.with(|cell| {
+        let mut slot = cell.borrow_mut();
+        let target = match slot.as_mut() {
+            Some(t) if t.width == w && t.height == h => {
+                t.clear();
+                t
+            }
+            _ => slot.insert(Target::new(w, h)),
+        };
+        Ok(draw(scene, motion, frame, opts, target))
+    })
+}
+
+fn draw(
+    scene: &Scene,
+    motion: &Motion,
+    frame: usize,
+    opts: &RenderOptions,
+    target: &mut Target,
+) -> (u32, u32, Vec<u8>) {
+    let s = opts.supersample;
+    let (w, h) = (target.width, target.height);
     let cam = camera::place(opts.camera, &scene.path, frame, opts.focal_mm);
     let m = cam.clip_from_world(w, h);
 
     // Footprints and the path: flat shapes just above the floor.
     for fp in &scene.footprints {
         let c = if fp.foot == 0 { LEFT } else { RIGHT };
-        footprint_triangles(&mut target, &m, fp, c);
+        footprint_triangles(target, &m, fp, c);
     }
     if opts.show_path && scene.path.len() > 1 {
         let step = (scene.path.len() / 400).max(1);
@@ -272,8 +297,7 @@ pub fn render_frame(
     let hips = world
         .get(1.min(world.len().saturating_sub(1)))
         .map(|w| w.translation);
-    target.ground(&cam, &look, hips);
-    Ok(target.downsample(s))
+    target.resolve(s, &cam, &look, hips)
 }
 
 fn footprint_triangles(target: &mut Target, m: &Mat4, fp: &Footprint, c: [f32; 4]) {

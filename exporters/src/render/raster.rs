@@ -117,68 +117,95 @@ impl Target {
         self.triangle(sv);
     }
 
-    /// Fills every pixel no triangle covered with the ground (a grid on
-    /// y = 0, fading with distance, with a soft shadow around `shadow_at`)
-    /// or the sky above the horizon.
-    pub fn ground(&mut self, cam: &Camera, look: &GroundLook, shadow_at: Option<Vec3>) {
-        let f = (cam.target - cam.eye).normalize_or(Vec3::NEG_Z);
-        let r = f.cross(Vec3::Y).normalize_or(Vec3::X);
-        let u = r.cross(f);
-        let aspect = self.width as f32 / self.height as f32;
-        let tan_x = 18.0 / cam.focal_mm.max(1.0);
-        let tan_y = tan_x / aspect;
-        for y in 0..self.height {
-            let ndc_y = 1.0 - 2.0 * (y as f32 + 0.5) / self.height as f32;
-            for x in 0..self.width {
-                let i = (y * self.width + x) as usize;
-                if self.depth[i].is_finite() {
-                    continue;
-                }
-                let ndc_x = 2.0 * (x as f32 + 0.5) / self.width as f32 - 1.0;
-                let d = f + r * (ndc_x * tan_x) + u * (ndc_y * tan_y);
-                self.color[i] = if d.y < -1e-6 {
-                    let t = -cam.eye.y / d.y;
-                    let p = cam.eye + d * t;
-                    look.shade(p, t * d.length(), shadow_at)
-                } else {
-                    look.sky
-                };
-            }
-        }
+    /// Clears for a new frame (keeps the allocation).
+    pub fn clear(&mut self) {
+        self.depth.fill(f32::INFINITY);
     }
 
-    /// Box-filters `factor` x `factor` blocks into 8-bit RGBA (colours
-    /// averaged with their alpha, so transparent edges do not darken).
-    pub fn downsample(&self, factor: u32) -> (u32, u32, Vec<u8>) {
+    /// The final image: each output pixel averages its `factor` x `factor`
+    /// samples; samples no triangle covered take the ground (a grid on
+    /// y = 0 with analytic anti-aliasing, fading with distance, with a soft
+    /// shadow around `shadow_at`) or the sky, computed once per output
+    /// pixel. Colours are averaged with their alpha, in linear light, then
+    /// written as 8-bit sRGB RGBA.
+    pub fn resolve(
+        &self,
+        factor: u32,
+        cam: &Camera,
+        look: &GroundLook,
+        shadow_at: Option<Vec3>,
+    ) -> (u32, u32, Vec<u8>) {
         let (w, h) = (self.width / factor, self.height / factor);
         let mut out = Vec::with_capacity((w * h * 4) as usize);
         let n = (factor * factor) as f32;
+        let f = (cam.target - cam.eye).normalize_or(Vec3::NEG_Z);
+        let r = f.cross(Vec3::Y).normalize_or(Vec3::X);
+        let u = r.cross(f);
+        let aspect = w as f32 / h.max(1) as f32;
+        let tan_x = 18.0 / cam.focal_mm.max(1.0);
+        let tan_y = tan_x / aspect;
+        // Angular size of one output pixel, for the grid's anti-aliasing.
+        let pixel_angle = 2.0 * tan_x / w.max(1) as f32;
+        let lut = srgb_lut();
         for y in 0..h {
+            let ndc_y = 1.0 - 2.0 * (y as f32 + 0.5) / h as f32;
+            let row = f + u * (ndc_y * tan_y);
             for x in 0..w {
                 let mut acc = [0.0f32; 4];
+                let mut covered = 0u32;
                 for sy in 0..factor {
-                    for sx in 0..factor {
-                        let c =
-                            self.color[((y * factor + sy) * self.width + x * factor + sx) as usize];
-                        for k in 0..3 {
-                            acc[k] += c[k] * c[3];
+                    let base = ((y * factor + sy) * self.width + x * factor) as usize;
+                    for sx in 0..factor as usize {
+                        if self.depth[base + sx].is_finite() {
+                            let c = self.color[base + sx];
+                            for k in 0..3 {
+                                acc[k] += c[k] * c[3];
+                            }
+                            acc[3] += c[3];
+                            covered += 1;
                         }
-                        acc[3] += c[3];
                     }
                 }
-                let a = acc[3] / n;
-                for k in acc.iter().take(3) {
-                    let v = if acc[3] > 0.0 { k / acc[3] } else { 0.0 };
-                    out.push(to_srgb8(v));
+                if covered < factor * factor {
+                    let ndc_x = 2.0 * (x as f32 + 0.5) / w as f32 - 1.0;
+                    let d = row + r * (ndc_x * tan_x);
+                    let g = if d.y < -1e-6 {
+                        let t = -cam.eye.y / d.y;
+                        let p = cam.eye + d * t;
+                        let len = d.length();
+                        let dist = t * len;
+                        // The pixel's footprint on the floor, stretched at
+                        // grazing angles.
+                        let footprint = dist * pixel_angle * len / (-d.y).max(0.05 * len);
+                        look.shade(p, dist, footprint, shadow_at)
+                    } else {
+                        look.sky
+                    };
+                    let m = (factor * factor - covered) as f32;
+                    for k in 0..3 {
+                        acc[k] += g[k] * g[3] * m;
+                    }
+                    acc[3] += g[3] * m;
                 }
-                out.push((a * 255.0).round().clamp(0.0, 255.0) as u8);
+                let inv_a = if acc[3] > 0.0 { 1.0 / acc[3] } else { 0.0 };
+                for k in acc.iter().take(3) {
+                    out.push(lut[((k * inv_a).clamp(0.0, 1.0) * 4095.0 + 0.5) as usize]);
+                }
+                out.push((acc[3] / n * 255.0).round().clamp(0.0, 255.0) as u8);
             }
         }
         (w, h, out)
     }
 }
 
-fn to_srgb8(v: f32) -> u8 {
+/// Linear to 8-bit sRGB through a table (the power function per channel
+/// per pixel would dominate the frame).
+fn srgb_lut() -> &'static [u8; 4096] {
+    static LUT: std::sync::OnceLock<[u8; 4096]> = std::sync::OnceLock::new();
+    LUT.get_or_init(|| std::array::from_fn(|i| srgb8_exact(i as f32 / 4095.0)))
+}
+
+fn srgb8_exact(v: f32) -> u8 {
     let v = v.clamp(0.0, 1.0);
     let s = if v <= 0.003_130_8 {
         v * 12.92
@@ -199,18 +226,26 @@ pub struct GroundLook {
 }
 
 impl GroundLook {
-    fn shade(&self, p: Vec3, dist: f32, shadow_at: Option<Vec3>) -> [f32; 4] {
-        // Lines widen with distance so that they do not alias away.
-        let half = (0.008 + 0.0012 * dist).min(0.1 * self.spacing);
-        let on = |v: f32| {
-            let m = (v / self.spacing).rem_euclid(1.0) * self.spacing;
-            m.min(self.spacing - m) < half
+    #[inline]
+    fn shade(&self, p: Vec3, dist: f32, footprint: f32, shadow_at: Option<Vec3>) -> [f32; 4] {
+        // Coverage of the nearest grid line (2 cm wide) over the pixel's
+        // footprint on the floor: analytic anti-aliasing, no shimmering.
+        let half = 0.01;
+        let inv_fp = 1.0 / footprint.max(1e-4);
+        // A line thinner than the pixel covers only part of it.
+        let thin = (2.0 * half * inv_fp).clamp(0.25, 1.0);
+        let inv_spacing = 1.0 / self.spacing;
+        let cover = |v: f32| {
+            let q = v * inv_spacing;
+            let m = (q - q.floor()) * self.spacing;
+            let d = m.min(self.spacing - m);
+            ((half - d) * inv_fp + 0.5).clamp(0.0, 1.0) * thin
         };
-        let mut c = if on(p.x) || on(p.z) {
-            self.line
-        } else {
-            self.floor
-        };
+        let line = cover(p.x).max(cover(p.z));
+        let mut c = [0.0; 4];
+        for (k, ck) in c.iter_mut().enumerate() {
+            *ck = self.floor[k] * (1.0 - line) + self.line[k] * line;
+        }
         if let Some(s) = shadow_at {
             let d = Vec3::new(p.x - s.x, 0.0, p.z - s.z).length();
             let k = 1.0 - 0.45 * (1.0 - (d / 0.45).clamp(0.0, 1.0)).powi(2);
