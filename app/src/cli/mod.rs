@@ -235,6 +235,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 background,
                 show_path: !no_path,
                 supersample,
+                camera_override: None,
             },
             range: range.as_deref(),
             model: model.as_deref(),

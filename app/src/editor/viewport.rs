@@ -53,6 +53,7 @@ impl CameraSettings {
             background: Background::Solid([236, 239, 243]),
             show_path: self.show_path,
             supersample,
+            camera_override: None,
         }
     }
 }

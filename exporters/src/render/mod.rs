@@ -41,6 +41,9 @@ pub struct RenderOptions {
     pub show_path: bool,
     /// Samples per pixel along each axis (2 = 4 samples).
     pub supersample: u32,
+    /// A camera placed by the caller (the editor's orbit and pan), used
+    /// instead of the preset when set.
+    pub camera_override: Option<Camera>,
 }
 
 impl Default for RenderOptions {
@@ -53,6 +56,7 @@ impl Default for RenderOptions {
             background: Background::Solid([236, 239, 243]),
             show_path: true,
             supersample: 2,
+            camera_override: None,
         }
     }
 }
@@ -210,7 +214,9 @@ fn draw(
 ) -> (u32, u32, Vec<u8>) {
     let s = opts.supersample;
     let (w, h) = (target.width, target.height);
-    let cam = camera::place(opts.camera, &scene.path, frame, opts.focal_mm);
+    let cam = opts
+        .camera_override
+        .unwrap_or_else(|| camera::place(opts.camera, &scene.path, frame, opts.focal_mm));
     let m = cam.clip_from_world(w, h);
 
     // Footprints and the path: flat shapes just above the floor.
