@@ -10,10 +10,9 @@ use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
 use std::time::{Duration, Instant};
 
 use fingerwalk_core::features::InputFrame;
-use fingerwalk_core::mocap_session::session_inputs;
 use fingerwalk_core::rig::Rig;
 use fingerwalk_core::session::Session;
-use fingerwalk_core::synth::{Model, Stream, foot_lock, motion_from_frames, target_ahead};
+use fingerwalk_core::synth::{self, Model, Stream, SynthError, SynthOptions};
 use fingerwalk_core::{Motion, Quat, Skeleton, Vec3};
 
 /// What the UI needs to know about the loaded model.
@@ -247,9 +246,8 @@ fn live(
     }
 }
 
-/// The whole take, as [`fingerwalk_core::synth::synthesize`] does it (the
-/// same stream, lookahead and clean-up), with progress and cancellation.
-/// None when a newer request superseded this one.
+/// The whole take through [`synth::synthesize_with_progress`], reporting
+/// progress and giving up (None) when a newer request superseded this one.
 fn whole_take(
     model: &mut Model,
     session: &Session,
@@ -258,62 +256,40 @@ fn whole_take(
     send: &dyn Fn(Reply),
 ) -> Option<Result<TakeMotion, String>> {
     let start = Instant::now();
-    if (session.fps() - model.meta.fps).abs() > 1e-3 {
-        return Some(Err(format!(
-            "the session is at {} fps but the model was trained at {} fps",
-            session.fps(),
-            model.meta.fps
-        )));
-    }
-    let style = match model.session_style(session) {
-        Ok(s) => s,
-        Err(e) => return Some(Err(e.to_string())),
-    };
-    let inputs = session_inputs(session);
-    let n = inputs.len();
-    if n < 2 {
-        return Some(Err(format!(
-            "the take has {n} frame(s); at least 2 are needed"
-        )));
-    }
-    let lookahead = model.meta.lookahead_frames;
-    let fps = model.meta.fps;
-    let mut frames = Vec::with_capacity(n);
-    {
-        let mut stream = Stream::new(model, style, inputs[0].target_yaw);
-        frames.push(stream.current().clone());
-        for i in 0..n - 1 {
-            if i % 32 == 0 {
-                if latest.load(Ordering::SeqCst) != revision {
-                    return None;
-                }
-                send(Reply::Progress {
-                    revision,
-                    done: i,
-                    total: n,
-                });
+    let mut progress = |done: usize, total: usize| {
+        if done.is_multiple_of(32) {
+            if latest.load(Ordering::SeqCst) != revision {
+                return false;
             }
-            match stream.step(&inputs[i + 1], target_ahead(&inputs, i, lookahead)) {
-                Ok(f) => frames.push(f.clone()),
-                Err(e) => return Some(Err(format!("frame {}: {e}", i + 1))),
-            }
+            send(Reply::Progress {
+                revision,
+                done,
+                total,
+            });
         }
-    }
-    let name = if session.metadata().name.is_empty() {
-        "take".to_string()
-    } else {
-        session.metadata().name.clone()
+        true
     };
-    let raw = motion_from_frames(model, &frames, &name, fps);
-    let contacts = [0, 1].map(|k| inputs.iter().map(|f| f.contact[k]).collect::<Vec<bool>>());
-    let cleaned = foot_lock(&raw, &model.rig, &contacts);
-    Some(Ok(TakeMotion {
-        revision,
-        raw: Arc::new(raw),
-        cleaned: Arc::new(cleaned),
-        contacts,
-        elapsed: start.elapsed(),
-    }))
+    match synth::synthesize_with_progress(
+        model,
+        session,
+        SynthOptions::default(),
+        None,
+        &mut progress,
+    ) {
+        Ok(r) => {
+            let contacts =
+                [0, 1].map(|k| r.inputs.iter().map(|f| f.contact[k]).collect::<Vec<bool>>());
+            Some(Ok(TakeMotion {
+                revision,
+                raw: Arc::new(r.raw),
+                cleaned: Arc::new(r.cleaned),
+                contacts,
+                elapsed: start.elapsed(),
+            }))
+        }
+        Err(SynthError::Cancelled) => None,
+        Err(e) => Some(Err(e.to_string())),
+    }
 }
 
 /// Drains every reply available now.

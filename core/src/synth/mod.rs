@@ -33,7 +33,13 @@ pub enum SynthError {
     TooShort(usize),
     #[error("frame {frame}: {message}")]
     Network { frame: usize, message: String },
+    #[error("cancelled")]
+    Cancelled,
 }
+
+/// Called with (frames done, total) as a take is synthesized; returning
+/// false cancels ([`SynthError::Cancelled`]).
+pub type Progress<'a> = &'a mut dyn FnMut(usize, usize) -> bool;
 
 /// Options of a whole-take synthesis.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -141,6 +147,18 @@ pub fn synthesize_from(
     options: SynthOptions,
     start_from: Option<&Start>,
 ) -> Result<Synthesis, SynthError> {
+    synthesize_with_progress(model, session, options, start_from, &mut |_, _| true)
+}
+
+/// [`synthesize_from`] reporting progress, and cancellable (the editor's
+/// background re-synthesis).
+pub fn synthesize_with_progress(
+    model: &mut Model,
+    session: &Session,
+    options: SynthOptions,
+    start_from: Option<&Start>,
+    progress: Progress<'_>,
+) -> Result<Synthesis, SynthError> {
     let start = Instant::now();
     if (session.fps() - model.meta.fps).abs() > 1e-3 {
         return Err(SynthError::Fps {
@@ -159,7 +177,7 @@ pub fn synthesize_from(
     } else {
         session.metadata().name.clone()
     };
-    let raw = run_inputs_from(model, &inputs, style, &name, start_from)?;
+    let raw = run_inputs_progress(model, &inputs, style, &name, start_from, progress)?;
     let network_time = start.elapsed();
     let cleaned = if options.foot_lock {
         let contacts = [0, 1].map(|k| inputs.iter().map(|f| f.contact[k]).collect());
@@ -194,6 +212,17 @@ pub fn run_inputs_from(
     name: &str,
     start_from: Option<&Start>,
 ) -> Result<Motion, SynthError> {
+    run_inputs_progress(model, inputs, style, name, start_from, &mut |_, _| true)
+}
+
+fn run_inputs_progress(
+    model: &mut Model,
+    inputs: &[InputFrame],
+    style: usize,
+    name: &str,
+    start_from: Option<&Start>,
+    progress: Progress<'_>,
+) -> Result<Motion, SynthError> {
     let n = inputs.len();
     let lookahead = model.meta.lookahead_frames;
     let fps = model.meta.fps;
@@ -205,6 +234,9 @@ pub fn run_inputs_from(
         }
         frames.push(stream.current().clone());
         for i in 0..n - 1 {
+            if !progress(i, n) {
+                return Err(SynthError::Cancelled);
+            }
             let f = stream
                 .step(&inputs[i + 1], target_ahead(inputs, i, lookahead))
                 .map_err(|message| SynthError::Network {
