@@ -265,7 +265,6 @@ pub fn run_export(
                 })
             });
             let scene = Scene::new(&m, sliced.as_ref());
-            let opts = camera.render_options(s.png_width, s.png_height, 2);
             let name = if m.name().is_empty() {
                 "take"
             } else {
@@ -282,6 +281,9 @@ pub fn run_export(
                 })
                 .collect();
             for f in 0..frames {
+                // The viewport's camera: its preset, or its orbit around the
+                // character at this frame.
+                let opts = camera.render_options_at(&scene.path, f, s.png_width, s.png_height, 2);
                 let (w, h, px) = render::render_frame(&scene, &m, f, &opts)?;
                 let png = render::encode_png(w, h, &px)?;
                 let out = render::frame_path(&path, &name, f);

@@ -13,7 +13,8 @@ use std::time::Instant;
 
 use egui::{Color32, Sense, TextureOptions, Vec2 as EVec2};
 use fingerwalk_core::Motion;
-use fingerwalk_exporters::render::{self, Background, CameraPreset, RenderOptions, Scene};
+use fingerwalk_exporters::render::{self, Background, Camera, CameraPreset, RenderOptions, Scene};
+use glam::Vec3;
 
 /// Largest image rendered for the viewport (pixels per side).
 const MAX_VIEW_PX: f32 = 2048.0;
@@ -26,7 +27,27 @@ pub struct CameraSettings {
     pub preset: String,
     pub focal_mm: f32,
     pub show_path: bool,
+    /// Orbit mode: the camera circles a target that follows the character
+    /// (left-drag orbits, right/middle-drag pans, the wheel zooms); the
+    /// preset is ignored while it is on.
+    pub orbit: bool,
+    /// Orbit angles (degrees) and distance (metres) around the target.
+    pub orbit_yaw_deg: f32,
+    pub orbit_pitch_deg: f32,
+    pub orbit_distance: f32,
+    /// Pan offset of the orbit target from the character (metres).
+    pub orbit_pan: [f32; 3],
 }
+
+/// Height of the orbit target above the character origin (the hips).
+const ORBIT_TARGET_HEIGHT: f32 = 0.9;
+const ORBIT_PITCH_LIMIT: f32 = 89.0;
+const ORBIT_DISTANCE_RANGE: std::ops::RangeInclusive<f32> = 0.3..=200.0;
+/// The view "Reset view" goes back to: about where the follow preset looks
+/// from at 35 mm (behind and to the side, a little above).
+const ORBIT_DEFAULT_YAW: f32 = 135.0;
+const ORBIT_DEFAULT_PITCH: f32 = 14.0;
+const ORBIT_DEFAULT_DISTANCE: f32 = 4.0;
 
 impl Default for CameraSettings {
     fn default() -> Self {
@@ -34,7 +55,38 @@ impl Default for CameraSettings {
             preset: CameraPreset::Follow.name().to_owned(),
             focal_mm: 35.0,
             show_path: true,
+            orbit: false,
+            orbit_yaw_deg: ORBIT_DEFAULT_YAW,
+            orbit_pitch_deg: ORBIT_DEFAULT_PITCH,
+            orbit_distance: ORBIT_DEFAULT_DISTANCE,
+            orbit_pan: [0.0; 3],
         }
+    }
+}
+
+/// The orbit camera: the eye `distance` from `target`, at `yaw` about +Y
+/// (0 = on +Z, 90 = on +X) and `pitch` above the horizontal (degrees).
+pub fn orbit_camera(
+    target: Vec3,
+    yaw_deg: f32,
+    pitch_deg: f32,
+    distance: f32,
+    focal_mm: f32,
+) -> Camera {
+    let yaw = yaw_deg.to_radians();
+    let pitch = pitch_deg
+        .clamp(-ORBIT_PITCH_LIMIT, ORBIT_PITCH_LIMIT)
+        .to_radians();
+    let dir = Vec3::new(
+        pitch.cos() * yaw.sin(),
+        pitch.sin(),
+        pitch.cos() * yaw.cos(),
+    );
+    let distance = distance.clamp(*ORBIT_DISTANCE_RANGE.start(), *ORBIT_DISTANCE_RANGE.end());
+    Camera {
+        eye: target + dir * distance,
+        target,
+        focal_mm,
     }
 }
 
@@ -43,13 +95,100 @@ impl CameraSettings {
         CameraPreset::parse(&self.preset).unwrap_or(CameraPreset::Follow)
     }
 
-    /// The render options for an image of `width` x `height` pixels.
+    fn focal(&self) -> f32 {
+        self.focal_mm.clamp(5.0, 500.0)
+    }
+
+    /// Puts the orbit back to its default view (no pan).
+    pub fn reset_orbit(&mut self) {
+        let d = Self::default();
+        self.orbit_yaw_deg = d.orbit_yaw_deg;
+        self.orbit_pitch_deg = d.orbit_pitch_deg;
+        self.orbit_distance = d.orbit_distance;
+        self.orbit_pan = d.orbit_pan;
+    }
+
+    /// The orbit target at `frame` of a take whose character origins are
+    /// `path`: the character's hips plus the pan offset.
+    pub fn orbit_target(&self, path: &[Vec3], frame: usize) -> Vec3 {
+        let at = path
+            .get(frame)
+            .or(path.last())
+            .copied()
+            .unwrap_or(Vec3::ZERO);
+        at + Vec3::Y * ORBIT_TARGET_HEIGHT + Vec3::from_array(self.orbit_pan)
+    }
+
+    /// The camera placed by the orbit mode, or None when it is off.
+    pub fn orbit_camera(&self, path: &[Vec3], frame: usize) -> Option<Camera> {
+        self.orbit.then(|| {
+            orbit_camera(
+                self.orbit_target(path, frame),
+                self.orbit_yaw_deg,
+                self.orbit_pitch_deg,
+                self.orbit_distance,
+                self.focal(),
+            )
+        })
+    }
+
+    /// Turns the orbit by a drag of (`dx`, `dy`) points.
+    pub fn orbit_by(&mut self, dx: f32, dy: f32) {
+        self.orbit_yaw_deg = (self.orbit_yaw_deg - dx * 0.4).rem_euclid(360.0);
+        self.orbit_pitch_deg =
+            (self.orbit_pitch_deg + dy * 0.4).clamp(-ORBIT_PITCH_LIMIT, ORBIT_PITCH_LIMIT);
+    }
+
+    /// Pans the orbit target by a drag of (`dx`, `dy`) points in a view
+    /// `view_width` points wide, so the floor under the target follows the
+    /// pointer.
+    pub fn pan_by(&mut self, dx: f32, dy: f32, view_width: f32) {
+        let cam = orbit_camera(
+            Vec3::ZERO,
+            self.orbit_yaw_deg,
+            self.orbit_pitch_deg,
+            self.orbit_distance,
+            self.focal(),
+        );
+        let forward = (cam.target - cam.eye).normalize_or(Vec3::NEG_Z);
+        let right = forward.cross(Vec3::Y).normalize_or(Vec3::X);
+        let up = right.cross(forward);
+        // Metres per point at the target's depth.
+        let scale = self.orbit_distance * 36.0 / self.focal() / view_width.max(1.0);
+        let pan = Vec3::from_array(self.orbit_pan) + (-right * dx + up * dy) * scale;
+        self.orbit_pan = pan.to_array();
+    }
+
+    /// Zooms the orbit: positive `scroll` (wheel up) comes closer.
+    pub fn zoom_by(&mut self, scroll: f32) {
+        self.orbit_distance = (self.orbit_distance * (1.0 - scroll * 0.002).clamp(0.5, 2.0))
+            .clamp(*ORBIT_DISTANCE_RANGE.start(), *ORBIT_DISTANCE_RANGE.end());
+    }
+
+    /// The render options for frame `frame` of a take whose character
+    /// origins are `path`: the orbit camera when it is on, else the preset.
+    pub fn render_options_at(
+        &self,
+        path: &[Vec3],
+        frame: usize,
+        width: u32,
+        height: u32,
+        supersample: u32,
+    ) -> RenderOptions {
+        RenderOptions {
+            camera_override: self.orbit_camera(path, frame),
+            ..self.render_options(width, height, supersample)
+        }
+    }
+
+    /// The render options for an image of `width` x `height` pixels, with
+    /// the preset camera (see [`Self::render_options_at`] for the orbit).
     pub fn render_options(&self, width: u32, height: u32, supersample: u32) -> RenderOptions {
         RenderOptions {
             width,
             height,
             camera: self.preset(),
-            focal_mm: self.focal_mm.clamp(5.0, 500.0),
+            focal_mm: self.focal(),
             background: Background::Solid([236, 239, 243]),
             show_path: self.show_path,
             supersample,
@@ -179,35 +318,79 @@ pub fn viewport_ui(
     ui.horizontal(|ui| {
         ui.label("Camera");
         egui::ComboBox::from_id_salt("viewport-camera")
-            .selected_text(camera.preset().name())
+            .selected_text(if camera.orbit {
+                "orbit"
+            } else {
+                camera.preset().name()
+            })
             .show_ui(ui, |ui| {
                 for p in CameraPreset::ALL {
                     if ui
-                        .selectable_label(camera.preset() == p, p.name())
+                        .selectable_label(!camera.orbit && camera.preset() == p, p.name())
                         .clicked()
                     {
                         camera.preset = p.name().to_owned();
+                        camera.orbit = false;
                     }
                 }
+                if ui
+                    .selectable_label(camera.orbit, "orbit")
+                    .on_hover_text("Left-drag orbits, right- or middle-drag pans, the wheel zooms")
+                    .clicked()
+                {
+                    camera.orbit = true;
+                }
             });
+        if camera.orbit
+            && ui
+                .button("Reset view")
+                .on_hover_text("Back to the default orbit, centred on the character")
+                .clicked()
+        {
+            camera.reset_orbit();
+        }
         ui.add(
             egui::DragValue::new(&mut camera.focal_mm)
                 .range(10.0..=200.0)
                 .speed(0.5)
                 .suffix(" mm"),
         )
-        .on_hover_text("Focal length (zoom); the wheel over the view changes it too");
+        .on_hover_text(
+            "Focal length (zoom); the wheel over the view changes it too \
+             (in orbit mode the wheel changes the distance)",
+        );
         ui.checkbox(&mut camera.show_path, "Path");
         if let Some(ms) = vp.last_render_ms {
             ui.weak(format!("render {ms:.1} ms"));
         }
     });
     let avail = ui.available_size().max(EVec2::splat(16.0));
-    let (rect, response) = ui.allocate_exact_size(avail, Sense::hover());
+    let sense = if camera.orbit {
+        Sense::drag()
+    } else {
+        Sense::hover()
+    };
+    let (rect, response) = ui.allocate_exact_size(avail, sense);
+    let mut interacting = interacting;
+    if camera.orbit && response.dragged() {
+        let d = response.drag_delta();
+        if response.dragged_by(egui::PointerButton::Primary) {
+            camera.orbit_by(d.x, d.y);
+        } else if response.dragged_by(egui::PointerButton::Secondary)
+            || response.dragged_by(egui::PointerButton::Middle)
+        {
+            camera.pan_by(d.x, d.y, rect.width());
+        }
+        interacting = true;
+    }
     if response.hovered() {
         let scroll = ui.input(|i| i.smooth_scroll_delta.y);
         if scroll != 0.0 {
-            camera.focal_mm = (camera.focal_mm * (1.0 + scroll * 0.002)).clamp(10.0, 200.0);
+            if camera.orbit {
+                camera.zoom_by(scroll);
+            } else {
+                camera.focal_mm = (camera.focal_mm * (1.0 + scroll * 0.002)).clamp(10.0, 200.0);
+            }
         }
     }
     let painter = ui.painter_at(rect);
@@ -225,7 +408,13 @@ pub fn viewport_ui(
     let ppp = ui.ctx().pixels_per_point();
     let w = (rect.width() * ppp).clamp(16.0, MAX_VIEW_PX) as u32;
     let h = (rect.height() * ppp).clamp(16.0, MAX_VIEW_PX) as u32;
-    let options = camera.render_options(w, h, if interacting { 1 } else { 2 });
+    let options = camera.render_options_at(
+        &content.scene.path,
+        content.frame,
+        w,
+        h,
+        if interacting { 1 } else { 2 },
+    );
     let key = RenderKey {
         content: content.id,
         frame: content.frame,
@@ -265,5 +454,115 @@ pub fn viewport_ui(
             egui::FontId::proportional(14.0),
             Color32::RED,
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: Vec3, b: Vec3) -> bool {
+        (a - b).length() < 1e-4
+    }
+
+    #[test]
+    fn orbit_angles_place_the_eye() {
+        let t = Vec3::new(1.0, 0.9, -2.0);
+        let cam = orbit_camera(t, 0.0, 0.0, 5.0, 35.0);
+        assert!(close(cam.eye, t + Vec3::Z * 5.0), "{:?}", cam.eye);
+        assert_eq!(cam.target, t);
+        let cam = orbit_camera(t, 90.0, 0.0, 5.0, 35.0);
+        assert!(close(cam.eye, t + Vec3::X * 5.0), "{:?}", cam.eye);
+        // Pitch is clamped short of straight up, so look-at stays defined.
+        let cam = orbit_camera(t, 0.0, 120.0, 5.0, 35.0);
+        assert!(cam.eye.y < t.y + 5.0 && cam.eye.y > t.y + 4.9);
+        assert!(((cam.eye - t).length() - 5.0).abs() < 1e-4);
+    }
+
+    #[test]
+    fn orbit_target_follows_the_character_and_projects_to_the_centre() {
+        let path = vec![Vec3::ZERO, Vec3::new(2.0, 0.0, 3.0)];
+        let mut s = CameraSettings {
+            orbit: true,
+            ..CameraSettings::default()
+        };
+        assert!(close(s.orbit_target(&path, 1), Vec3::new(2.0, 0.9, 3.0)));
+        // Past the end holds the last frame; an empty path uses the origin.
+        assert!(close(s.orbit_target(&path, 9), Vec3::new(2.0, 0.9, 3.0)));
+        assert!(close(s.orbit_target(&[], 0), Vec3::Y * 0.9));
+        for (yaw, pitch) in [(0.0, 0.0), (135.0, 14.0), (-60.0, 70.0), (200.0, -30.0)] {
+            s.orbit_yaw_deg = yaw;
+            s.orbit_pitch_deg = pitch;
+            let cam = s.orbit_camera(&path, 1).expect("orbit is on");
+            let (x, y, _) = cam.project(cam.target, 320, 180).expect("in front");
+            assert!(
+                (x - 160.0).abs() < 1e-2 && (y - 90.0).abs() < 1e-2,
+                "{yaw} {pitch}: {x} {y}"
+            );
+        }
+    }
+
+    #[test]
+    fn pan_moves_the_target_in_the_view_plane_and_reset_clears_it() {
+        let path = [Vec3::ZERO];
+        let mut s = CameraSettings {
+            orbit: true,
+            orbit_yaw_deg: 0.0,
+            orbit_pitch_deg: 0.0,
+            ..CameraSettings::default()
+        };
+        let before = s.orbit_camera(&path, 0).expect("orbit is on");
+        // Dragging right moves the scene right: the target goes left (-X
+        // when looking down -Z); dragging down raises it.
+        s.pan_by(10.0, 0.0, 320.0);
+        let after = s.orbit_camera(&path, 0).expect("orbit is on");
+        assert!(after.target.x < before.target.x);
+        assert!(close(after.eye - after.target, before.eye - before.target));
+        s.pan_by(0.0, 10.0, 320.0);
+        assert!(s.orbit_pan[1] > 0.0);
+        // A point that was under the pointer stays under it.
+        let p = before.target;
+        let (x0, _, _) = before.project(p, 320, 180).expect("in front");
+        let mut s2 = s.clone();
+        s2.orbit_pan = [0.0; 3];
+        s2.pan_by(10.0, 0.0, 320.0);
+        let cam = s2.orbit_camera(&path, 0).expect("orbit is on");
+        let (x1, _, _) = cam.project(p, 320, 180).expect("in front");
+        assert!((x1 - x0 - 10.0).abs() < 0.5, "{x0} {x1}");
+        s.zoom_by(100.0);
+        assert!(s.orbit_distance < ORBIT_DEFAULT_DISTANCE);
+        s.reset_orbit();
+        assert_eq!(s.orbit_pan, [0.0; 3]);
+        assert_eq!(s.orbit_distance, ORBIT_DEFAULT_DISTANCE);
+    }
+
+    #[test]
+    fn presets_are_untouched_when_orbit_is_off() {
+        let s = CameraSettings::default();
+        let path = [Vec3::new(1.0, 0.0, 1.0)];
+        assert_eq!(s.orbit_camera(&path, 0), None);
+        assert_eq!(
+            s.render_options_at(&path, 0, 64, 48, 1),
+            s.render_options(64, 48, 1)
+        );
+        let on = CameraSettings {
+            orbit: true,
+            ..s.clone()
+        };
+        assert!(
+            on.render_options_at(&path, 0, 64, 48, 1)
+                .camera_override
+                .is_some()
+        );
+    }
+
+    #[test]
+    fn old_settings_load_with_orbit_off() {
+        let s: CameraSettings =
+            serde_json::from_str(r#"{"preset":"side","focal_mm":50.0,"show_path":false}"#)
+                .expect("parses");
+        assert!(!s.orbit);
+        assert_eq!(s.orbit_distance, ORBIT_DEFAULT_DISTANCE);
+        assert_eq!(s.preset(), CameraPreset::Side);
     }
 }
