@@ -246,7 +246,9 @@ impl GroundLook {
         for (k, ck) in c.iter_mut().enumerate() {
             *ck = self.floor[k] * (1.0 - line) + self.line[k] * line;
         }
-        if let Some(s) = shadow_at {
+        if let Some(s) = shadow_at
+            && (p.x - s.x).powi(2) + (p.z - s.z).powi(2) < 0.45 * 0.45
+        {
             let d = Vec3::new(p.x - s.x, 0.0, p.z - s.z).length();
             let k = 1.0 - 0.45 * (1.0 - (d / 0.45).clamp(0.0, 1.0)).powi(2);
             for ch in c.iter_mut().take(3) {
