@@ -45,8 +45,8 @@ def main():
     t2 = time.perf_counter()
     m_us = (t1 - t0) / a.frames * 1e6
     p_us = (t2 - t1) / a.frames * 1e6
-    print(f"onnxruntime {ort.__version__}, 1 thread: movement {m_us:.1} us/frame, pose {p_us:.1} us/frame, "
-          f"both {m_us + p_us:.1} us/frame")
+    print(f"onnxruntime {ort.__version__}, 1 thread: movement {m_us:.1f} us/frame, pose {p_us:.1f} us/frame, "
+          f"both {m_us + p_us:.1f} us/frame")
     print(json.dumps({"onnxruntime_us_per_frame": {"movement": m_us, "pose": p_us, "both": m_us + p_us}}))
 
 

@@ -272,3 +272,52 @@ fn eval_on_a_few_validation_takes() {
     }
     assert_eq!(v["reference"]["mpjpe_cm"], 0.0);
 }
+
+#[test]
+fn dataset_of_the_whole_training_folder() {
+    let Some(data) = dataset_train_dir() else {
+        return;
+    };
+    let dir = scratch_dir("cli-dataset");
+    let out = dir.join("bandai");
+    let start = std::time::Instant::now();
+    let o = fw(&["dataset", "--bvh", s(&data), "-o", s(&out)]);
+    let secs = start.elapsed().as_secs_f64();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let files = std::fs::read_dir(&data)
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .is_ok_and(|e| e.path().extension().is_some_and(|x| x == "bvh"))
+        })
+        .count();
+    let meta: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.with_extension("json")).unwrap()).unwrap();
+    let clips = meta["clips"].as_array().unwrap();
+    assert_eq!(clips.len(), files, "one clip per take");
+    let frames: u64 = clips.iter().map(|c| c["frames"].as_u64().unwrap()).sum();
+    assert_eq!(meta["frames"].as_u64(), Some(frames));
+    let val = clips.iter().filter(|c| c["split"] == "val").count();
+    assert!(val > 0 && val < files / 5, "{val} validation takes");
+    // Every float of every tensor is finite.
+    let bytes = std::fs::read(out.with_extension("safetensors")).unwrap();
+    let n = u64::from_le_bytes(bytes[..8].try_into().unwrap()) as usize;
+    let header: serde_json::Value = serde_json::from_slice(&bytes[8..8 + n]).unwrap();
+    let mut floats = 0usize;
+    for (name, t) in header.as_object().unwrap() {
+        if name == "__metadata__" || t["dtype"] != "F32" {
+            continue;
+        }
+        let a = t["data_offsets"][0].as_u64().unwrap() as usize + 8 + n;
+        let b = t["data_offsets"][1].as_u64().unwrap() as usize + 8 + n;
+        for c in bytes[a..b].chunks_exact(4) {
+            let v = f32::from_le_bytes(c.try_into().unwrap());
+            assert!(v.is_finite(), "{name} holds a non-finite value");
+        }
+        floats += (b - a) / 4;
+    }
+    assert_eq!(header["state"]["shape"][0].as_u64(), Some(frames));
+    println!(
+        "dataset: {files} clips, {frames} frames ({val} validation takes), {floats} floats, {secs:.1} s"
+    );
+}
