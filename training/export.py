@@ -94,9 +94,14 @@ def export(tr, ds, out, settings):
     (out / "check.json").write_text(json.dumps({"max_abs_diff_onnxruntime": worst, "frames": checks}) + "\n")
 
     meta = ds.meta
-    # The pose synthesis starts from: the first frame of the training clip
-    # that starts most still (a standing pose from the data itself).
-    starts = [int(ds.clip_start[c]) for c in ds.clips(False)]
+    # The pose synthesis starts from: the first frame of the plain walking
+    # training clip ("walk", style "normal") that starts most still, a
+    # neutral standing pose from the data itself (other styles start in
+    # their own, sometimes odd, poses).
+    clips = ds.clips(False)
+    plain = [c for c in clips if ds.meta["clips"][c]["content"] == "walk" and ds.meta["clips"][c]["style"] == "normal"
+             and ds.meta["clips"][c]["name"].startswith("dataset-2")]
+    starts = [int(ds.clip_start[c]) for c in (plain or clips)]
     speed = [float(np.abs(ds.t["root_delta"][s, :2]).sum()) for s in starts]
     s0 = starts[int(np.argmin(speed))]
     metadata = {
@@ -109,7 +114,7 @@ def export(tr, ds, out, settings):
         "max_turn_rad": MAX_TURN,
         "styles": meta["styles"],
         "initial_state": ds.t["state"][s0].tolist(),
-        "initial_state_note": "state of the first frame of the training clip that starts most still",
+        "initial_state_note": "state of the first frame of the plain walking training clip that starts most still",
         "style_note": meta["style_note"],
         "state": meta["state"],
         "skeleton": meta["skeleton"],

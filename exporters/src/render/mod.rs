@@ -110,6 +110,8 @@ pub struct Scene {
     pub footprints: Vec<Footprint>,
     /// Character origin (hips on the floor) of every frame.
     pub path: Vec<Vec3>,
+    /// Facing yaw of every frame (the arrow on the floor).
+    pub facing: Vec<f32>,
 }
 
 impl Scene {
@@ -127,8 +129,10 @@ impl Scene {
         let feats = features::compute(motion).ok();
         let mut footprints = Vec::new();
         let mut path = Vec::new();
+        let mut facing = Vec::new();
         if let (Some(f), Ok(rig)) = (&feats, Rig::detect(sk)) {
             path = f.origin.clone();
+            facing = f.yaw.clone();
             let detected = f.contacts.clone();
             let contacts = contacts.unwrap_or(&detected);
             let mut world = Vec::new();
@@ -159,6 +163,7 @@ impl Scene {
             inverse_bind,
             footprints,
             path,
+            facing,
         }
     }
 }
@@ -240,6 +245,11 @@ fn draw(
         }
     }
 
+    // The facing arrow on the floor in front of the character.
+    if let (Some(&o), Some(&yaw)) = (scene.path.get(frame), scene.facing.get(frame)) {
+        facing_arrow(target, &m, o, yaw);
+    }
+
     // The character: linear blend skinning of the body mesh.
     let mut world: Vec<Rigid> = Vec::new();
     motion.world_transforms(
@@ -304,6 +314,18 @@ fn draw(
         .get(1.min(world.len().saturating_sub(1)))
         .map(|w| w.translation);
     target.resolve(s, &cam, &look, hips)
+}
+
+const ARROW: [f32; 4] = [0.85, 0.45, 0.05, 1.0];
+
+/// An arrow from 0.25 m to 0.65 m ahead of the character origin.
+fn facing_arrow(target: &mut Target, m: &Mat4, origin: Vec3, yaw: f32) {
+    let rot = Quat::from_rotation_y(yaw);
+    let p = |x: f32, z: f32| origin + Vec3::Y * 0.003 + rot * Vec3::new(x, 0.0, z);
+    let (w, start, neck, tip) = (0.02, 0.25, 0.5, 0.65);
+    target.world_triangle(m, [p(-w, start), p(w, start), p(w, neck)], [ARROW; 3]);
+    target.world_triangle(m, [p(-w, start), p(w, neck), p(-w, neck)], [ARROW; 3]);
+    target.world_triangle(m, [p(-0.07, neck), p(0.07, neck), p(0.0, tip)], [ARROW; 3]);
 }
 
 fn footprint_triangles(target: &mut Target, m: &Mat4, fp: &Footprint, c: [f32; 4]) {
