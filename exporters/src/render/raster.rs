@@ -175,8 +175,8 @@ impl Target {
                         let len = d.length();
                         let dist = t * len;
                         // The pixel's footprint on the floor, stretched at
-                        // grazing angles.
-                        let footprint = dist * pixel_angle * len / (-d.y).max(0.05 * len);
+                        // grazing angles (computed only near grid lines).
+                        let footprint = || dist * pixel_angle * len / (-d.y).max(0.05 * len);
                         look.shade(p, dist, footprint, shadow_at)
                     } else {
                         look.sky
@@ -227,24 +227,42 @@ pub struct GroundLook {
 
 impl GroundLook {
     #[inline]
-    fn shade(&self, p: Vec3, dist: f32, footprint: f32, shadow_at: Option<Vec3>) -> [f32; 4] {
+    fn shade(
+        &self,
+        p: Vec3,
+        dist: f32,
+        footprint: impl Fn() -> f32,
+        shadow_at: Option<Vec3>,
+    ) -> [f32; 4] {
         // Coverage of the nearest grid line (2 cm wide) over the pixel's
         // footprint on the floor: analytic anti-aliasing, no shimmering.
+        // Most pixels are far from any line and skip the coverage maths.
         let half = 0.01;
-        let inv_fp = 1.0 / footprint.max(1e-4);
-        // A line thinner than the pixel covers only part of it.
-        let thin = (2.0 * half * inv_fp).clamp(0.25, 1.0);
         let inv_spacing = 1.0 / self.spacing;
-        let cover = |v: f32| {
+        let dist_to_line = |v: f32| {
             let q = v * inv_spacing;
-            let m = (q - q.floor()) * self.spacing;
-            let d = m.min(self.spacing - m);
-            ((half - d) * inv_fp + 0.5).clamp(0.0, 1.0) * thin
+            // floor() is a library call on the baseline x86-64 target; the
+            // truncating conversion is one instruction (|q| is far below
+            // i32::MAX for any floor point in view).
+            let t = q as i32 as f32;
+            let fl = if q < t { t - 1.0 } else { t };
+            let m = (q - fl) * self.spacing;
+            m.min(self.spacing - m)
         };
-        let line = cover(p.x).max(cover(p.z));
-        let mut c = [0.0; 4];
-        for (k, ck) in c.iter_mut().enumerate() {
-            *ck = self.floor[k] * (1.0 - line) + self.line[k] * line;
+        let (dx, dz) = (dist_to_line(p.x), dist_to_line(p.z));
+        let fp = footprint().max(1e-4);
+        let mut c = self.floor;
+        if dx.min(dz) < half + 0.5 * fp {
+            let inv_fp = 1.0 / fp;
+            // A line thinner than the pixel covers only part of it.
+            let thin = (2.0 * half * inv_fp).clamp(0.25, 1.0);
+            let cover = |d: f32| ((half - d) * inv_fp + 0.5).clamp(0.0, 1.0) * thin;
+            let line = cover(dx).max(cover(dz));
+            if line > 0.0 {
+                for (k, ck) in c.iter_mut().enumerate() {
+                    *ck = self.floor[k] * (1.0 - line) + self.line[k] * line;
+                }
+            }
         }
         if let Some(s) = shadow_at
             && (p.x - s.x).powi(2) + (p.z - s.z).powi(2) < 0.45 * 0.45
