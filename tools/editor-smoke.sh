@@ -19,16 +19,8 @@ shot="${1:-$root/target/editor-smoke.png}"
 mkdir -p "$(dirname "$shot")"
 rm -f "$shot"
 
-sudo_if_needed() {
-    if [ "$(id -u)" -eq 0 ]; then
-        "$@"
-    elif command -v sudo >/dev/null 2>&1; then
-        sudo -n "$@"
-    else
-        echo "editor-smoke: need root (or sudo) to run: $*" >&2
-        return 1
-    fi
-}
+# shellcheck source=tools/lib.sh
+. "$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/lib.sh"
 
 packages=(xvfb xauth libgl1 libegl1 libgl1-mesa-dri libglx-mesa0 libxkbcommon-x11-0 libxcursor1 libxrandr2 libxi6 libx11-xcb1)
 missing=()

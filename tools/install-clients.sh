@@ -7,16 +7,8 @@ set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 
-sudo_if_needed() {
-    if [ "$(id -u)" -eq 0 ]; then
-        "$@"
-    elif command -v sudo >/dev/null 2>&1; then
-        sudo -n "$@"
-    else
-        echo "install-clients: need root (or sudo) to run: $*" >&2
-        return 1
-    fi
-}
+# shellcheck source=tools/lib.sh
+. "$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/lib.sh"
 
 # Blender uses the system Python (not any pyenv or venv on PATH), so ask dpkg.
 have_numpy() {

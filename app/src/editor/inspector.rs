@@ -8,6 +8,25 @@ use glam::Vec2;
 use super::commands::{Command, Selection};
 
 /// Groups the edits of a dragged number into one undo step.
+/// A number field whose drag is one undo step (see [`grouped`]).
+fn drag_field(
+    ui: &mut egui::Ui,
+    value: &mut f32,
+    speed: f64,
+    suffix: &str,
+    decimals: usize,
+    cmds: &mut Vec<Command>,
+) -> egui::Response {
+    let r = ui.add(
+        egui::DragValue::new(value)
+            .speed(speed)
+            .suffix(suffix)
+            .max_decimals(decimals),
+    );
+    grouped(&r, cmds);
+    r
+}
+
 fn grouped(resp: &egui::Response, cmds: &mut Vec<Command>) {
     if resp.drag_started() {
         cmds.push(Command::BeginDrag);
@@ -37,13 +56,7 @@ pub fn inspector_ui(
                     let mut start = c.start_secs;
                     let mut end = c.end_secs;
                     ui.label("start");
-                    let r = ui.add(
-                        egui::DragValue::new(&mut start)
-                            .speed(0.01)
-                            .suffix(" s")
-                            .max_decimals(3),
-                    );
-                    grouped(&r, &mut cmds);
+                    let r = drag_field(ui, &mut start, 0.01, " s", 3, &mut cmds);
                     if r.changed() {
                         cmds.push(Command::Edit(Edit::ResizeContact {
                             id,
@@ -53,13 +66,7 @@ pub fn inspector_ui(
                     }
                     ui.end_row();
                     ui.label("end");
-                    let r = ui.add(
-                        egui::DragValue::new(&mut end)
-                            .speed(0.01)
-                            .suffix(" s")
-                            .max_decimals(3),
-                    );
-                    grouped(&r, &mut cmds);
+                    let r = drag_field(ui, &mut end, 0.01, " s", 3, &mut cmds);
                     if r.changed() {
                         cmds.push(Command::Edit(Edit::ResizeContact {
                             id,
@@ -73,22 +80,10 @@ pub fn inspector_ui(
                     let mean: Vec2 = c.samples.iter().map(|s| s.pad_position).sum::<Vec2>() / n;
                     let (mut x, mut y) = (mean.x, mean.y);
                     ui.label("foot x (right)");
-                    let rx = ui.add(
-                        egui::DragValue::new(&mut x)
-                            .speed(0.005)
-                            .suffix(" m")
-                            .max_decimals(3),
-                    );
-                    grouped(&rx, &mut cmds);
+                    let rx = drag_field(ui, &mut x, 0.005, " m", 3, &mut cmds);
                     ui.end_row();
                     ui.label("foot y (forward)");
-                    let ry = ui.add(
-                        egui::DragValue::new(&mut y)
-                            .speed(0.005)
-                            .suffix(" m")
-                            .max_decimals(3),
-                    );
-                    grouped(&ry, &mut cmds);
+                    let ry = drag_field(ui, &mut y, 0.005, " m", 3, &mut cmds);
                     ui.end_row();
                     if rx.changed() || ry.changed() {
                         cmds.push(Command::Edit(Edit::MoveFootPosition {
@@ -119,22 +114,10 @@ pub fn inspector_ui(
                 .num_columns(2)
                 .show(ui, |ui| {
                     ui.label("time");
-                    let rt = ui.add(
-                        egui::DragValue::new(&mut t)
-                            .speed(0.01)
-                            .suffix(" s")
-                            .max_decimals(3),
-                    );
-                    grouped(&rt, &mut cmds);
+                    let rt = drag_field(ui, &mut t, 0.01, " s", 3, &mut cmds);
                     ui.end_row();
                     ui.label("facing");
-                    let ry = ui.add(
-                        egui::DragValue::new(&mut deg)
-                            .speed(0.5)
-                            .suffix(" °")
-                            .max_decimals(1),
-                    );
-                    grouped(&ry, &mut cmds);
+                    let ry = drag_field(ui, &mut deg, 0.5, " °", 1, &mut cmds);
                     ui.end_row();
                     if rt.changed() || ry.changed() {
                         cmds.push(Command::Edit(Edit::MoveSteeringKey {

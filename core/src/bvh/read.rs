@@ -169,39 +169,29 @@ fn parse_simple_decimal(s: &[u8]) -> Option<f32> {
         _ => (false, 0),
     };
     let mut m: u64 = 0;
-    let start = i;
-    while let Some(&b) = s.get(i) {
-        let d = b.wrapping_sub(b'0');
-        if d > 9 {
-            break;
-        }
-        if m >= LIMIT {
-            return None;
-        }
-        m = m * 10 + u64::from(d);
-        i += 1;
-    }
-    if i == start {
-        return None;
-    }
-    let mut exp: i64 = 0;
-    if s.get(i) == Some(&b'.') {
-        i += 1;
-        let frac = i;
-        while let Some(&b) = s.get(i) {
+    // Appends the digits at `i` to `m`; None when they would overflow it or
+    // there are none.
+    let digits = |i: &mut usize, m: &mut u64| -> Option<()> {
+        let start = *i;
+        while let Some(&b) = s.get(*i) {
             let d = b.wrapping_sub(b'0');
             if d > 9 {
                 break;
             }
-            if m >= LIMIT {
+            if *m >= LIMIT {
                 return None;
             }
-            m = m * 10 + u64::from(d);
-            i += 1;
+            *m = *m * 10 + u64::from(d);
+            *i += 1;
         }
-        if i == frac {
-            return None;
-        }
+        (*i > start).then_some(())
+    };
+    digits(&mut i, &mut m)?;
+    let mut exp: i64 = 0;
+    if s.get(i) == Some(&b'.') {
+        i += 1;
+        let frac = i;
+        digits(&mut i, &mut m)?;
         // At most 16 digits fit under LIMIT, so this is small.
         exp = frac as i64 - i as i64;
     }
@@ -218,17 +208,17 @@ fn parse_simple_decimal(s: &[u8]) -> Option<f32> {
             }
             _ => false,
         };
-        let digits = i;
+        let exp_start = i;
         let mut e: i64 = 0;
         while let Some(&b) = s.get(i) {
             let d = b.wrapping_sub(b'0');
-            if d > 9 || i - digits >= 4 {
+            if d > 9 || i - exp_start >= 4 {
                 return None;
             }
             e = e * 10 + i64::from(d);
             i += 1;
         }
-        if i == digits {
+        if i == exp_start {
             return None;
         }
         exp += if exp_negative { -e } else { e };
