@@ -70,8 +70,8 @@ pub fn compare(a: &Motion, b: &Motion) -> Result<DiffReport, CompareError> {
                 r.max_position_m = d;
                 r.max_position_at = (f, a.skeleton().joint(i).name.clone());
             }
-            let rot = wa[i].rotation.angle_between(wb[k].rotation);
-            if rot > r.max_rotation_rad {
+            let rot = rotation_angle(wa[i].rotation, wb[k].rotation);
+            if rot > r.max_rotation_rad || rot.is_nan() {
                 r.max_rotation_rad = rot;
                 r.max_rotation_at = (f, a.skeleton().joint(i).name.clone());
             }
@@ -79,4 +79,38 @@ pub fn compare(a: &Motion, b: &Motion) -> Result<DiffReport, CompareError> {
     }
     r.mean_position_m = (sum / (a.frame_count() * pairs.len()).max(1) as f64) as f32;
     Ok(r)
+}
+
+/// The angle (radians) of the rotation from `a` to `b`. glam's
+/// `angle_between` takes the arc cosine of the dot product, which for equal
+/// f32 quaternions (dot rounded to 0.99999994) reads about 1e-3 rad: a file
+/// compared with itself showed a rotation difference. 2 atan2(|v|, |w|) of
+/// the relative rotation is exact near zero and sign-blind (q and -q are
+/// the same rotation).
+fn rotation_angle(a: glam::Quat, b: glam::Quat) -> f32 {
+    let d = a.conjugate() * b;
+    2.0 * d.xyz().length().atan2(d.w.abs())
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::{Quat, Vec3};
+
+    use super::rotation_angle;
+
+    #[test]
+    fn equal_rotations_are_zero_apart_and_small_angles_are_exact() {
+        let q = Quat::from_euler(glam::EulerRot::ZXY, 0.3, -1.1, 2.0);
+        assert_eq!(rotation_angle(q, q), 0.0);
+        assert_eq!(rotation_angle(q, -q), 0.0, "q and -q are one rotation");
+        // glam's acos-based angle reads about 1e-3 for equal quaternions.
+        for angle in [1e-5f32, 1e-3, 0.1, 3.0] {
+            let r = q * Quat::from_axis_angle(Vec3::new(0.6, 0.0, 0.8), angle);
+            let got = rotation_angle(q, r);
+            assert!(
+                (got - angle).abs() <= 1e-6 + angle * 1e-5,
+                "{angle}: got {got}"
+            );
+        }
+    }
 }

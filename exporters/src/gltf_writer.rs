@@ -53,8 +53,9 @@ pub fn write_file(motion: &Motion, path: &Path) -> Result<()> {
                 .map(|n| n.to_string_lossy().into_owned())
                 .unwrap_or_else(|| "buffer.bin".into());
             let (json, bin) = to_gltf(motion, &bin_name)?;
-            atomic::write(&bin_path, &bin)?;
-            atomic::write(path, json.as_bytes())?;
+            // Both staged before either is renamed: a crash never pairs an
+            // old .gltf with a new .bin of another length.
+            atomic::write_files(&[(&bin_path, &bin), (path, json.as_bytes())])?;
         }
     }
     Ok(())
