@@ -15,26 +15,8 @@ fn main() -> ExitCode {
     match cli::run(args) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            // One line: the chain of causes joined, most specific last.
-            let msg: Vec<String> = e.chain().map(|c| c.to_string()).collect();
-            eprintln!("fingerwalk: error: {}", dedup_chain(&msg));
+            eprintln!("fingerwalk: error: {}", cli::one_line(&e));
             ExitCode::FAILURE
         }
     }
-}
-
-/// Joins an error chain into one line, skipping causes already contained in
-/// the message before them (thiserror messages often embed their source).
-fn dedup_chain(parts: &[String]) -> String {
-    let mut out = String::new();
-    for p in parts {
-        if out.contains(p.as_str()) {
-            continue;
-        }
-        if !out.is_empty() {
-            out.push_str(": ");
-        }
-        out.push_str(p.lines().next().unwrap_or_default());
-    }
-    out
 }

@@ -1,16 +1,27 @@
-//! `fingerwalk convert IN.bvh -o OUT.glb|.gltf|.bvh`
+//! `fingerwalk convert IN.bvh -o OUT.glb|.gltf|.bvh [--stats]`
 
 use std::path::Path;
+use std::time::Instant;
 
 use fingerwalk_core::bvh;
 
-use super::export;
+use super::{export, peak_memory};
 
-pub fn run(input: &Path, output: &Path) -> anyhow::Result<()> {
+pub fn run(input: &Path, output: &Path, stats: bool) -> anyhow::Result<()> {
     // Check the output format before reading, so a typo fails fast.
     export::Format::from_path(output)?;
+    export::refuse_overwriting_input(input, output)?;
+    let start = Instant::now();
     let motion = bvh::read_file(input, bvh::ReadOptions::default())?;
     export::write_motion(&motion, output)?;
+    if stats {
+        println!(
+            "frames {}  seconds {:.3}  {}",
+            motion.frame_count(),
+            start.elapsed().as_secs_f64(),
+            peak_memory::describe()
+        );
+    }
     eprintln!(
         "wrote {} ({} frames, {} joints, {:.2} s)",
         output.display(),

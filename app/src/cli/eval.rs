@@ -35,10 +35,12 @@ fn eval_clip(model: &mut synth::Model, path: &Path) -> anyhow::Result<ClipResult
     let start = Instant::now();
     let mocap = bvh::read_file(path, bvh::ReadOptions::default())?;
     let feats = features::compute(&mocap).with_context(|| path.display().to_string())?;
-    let session = mocap_session::session_from_motion(&mocap, &feats)?;
+    // Errors of the later steps do not know the file: name it here.
+    let named = |e: &dyn std::fmt::Display| anyhow::anyhow!("{}: {e}", path.display());
+    let session = mocap_session::session_from_motion(&mocap, &feats).map_err(|e| named(&e))?;
     // Start from the clip's own first frame (pose and speed), as training
     // windows do: a run clip starts mid-stride, not from standing.
-    let rig = fingerwalk_core::rig::Rig::detect(mocap.skeleton())?;
+    let rig = fingerwalk_core::rig::Rig::detect(mocap.skeleton()).map_err(|e| named(&e))?;
     let layout = fingerwalk_core::pose::StateLayout::new(mocap.skeleton(), &rig);
     let dim = layout.dim();
     let first = synth::Start {
@@ -56,9 +58,10 @@ fn eval_clip(model: &mut synth::Model, path: &Path) -> anyhow::Result<ClipResult
     Ok(ClipResult {
         name: mocap.name().to_string(),
         frames: inputs.len(),
-        reference: metrics::evaluate(&mocap, inputs, &mocap, &feats)?,
-        raw: metrics::evaluate(&result.raw, inputs, &mocap, &feats)?,
-        cleaned: metrics::evaluate(&result.cleaned, inputs, &mocap, &feats)?,
+        reference: metrics::evaluate(&mocap, inputs, &mocap, &feats).map_err(|e| named(&e))?,
+        raw: metrics::evaluate(&result.raw, inputs, &mocap, &feats).map_err(|e| named(&e))?,
+        cleaned: metrics::evaluate(&result.cleaned, inputs, &mocap, &feats)
+            .map_err(|e| named(&e))?,
         secs: start.elapsed().as_secs_f64(),
     })
 }

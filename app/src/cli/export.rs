@@ -4,8 +4,8 @@ use std::path::Path;
 
 use fingerwalk_core::Motion;
 
-/// The export formats, by file extension.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// The export formats, by file extension (and `synth DIR --format`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Format {
     Glb,
     Gltf,
@@ -13,6 +13,15 @@ pub enum Format {
 }
 
 impl Format {
+    /// The file extension, without the dot.
+    pub fn extension(self) -> &'static str {
+        match self {
+            Self::Glb => "glb",
+            Self::Gltf => "gltf",
+            Self::Bvh => "bvh",
+        }
+    }
+
     pub fn from_path(path: &Path) -> anyhow::Result<Self> {
         let ext = path
             .extension()
@@ -39,6 +48,38 @@ pub fn write_motion(motion: &Motion, path: &Path) -> anyhow::Result<()> {
     match format {
         Format::Glb | Format::Gltf => fingerwalk_exporters::gltf_writer::write_file(motion, path)?,
         Format::Bvh => fingerwalk_core::bvh::write_file(motion, path)?,
+    }
+    Ok(())
+}
+
+/// A typo such as `-o take.bvh` for the input `take.bvh` would replace the
+/// user's only copy of the input: refused before anything is read.
+pub fn refuse_overwriting_input(input: &Path, output: &Path) -> anyhow::Result<()> {
+    if let (Ok(a), Ok(b)) = (input.canonicalize(), output.canonicalize())
+        && a == b
+    {
+        anyhow::bail!(
+            "{}: the output is the input file; refusing to overwrite it",
+            output.display()
+        );
+    }
+    Ok(())
+}
+
+/// Session outputs (`generate`, `session-from-bvh`) must be `.json`
+/// (conventionally `.fwalk.json`): a session written over `take.bvh` or
+/// `take.glb` would silently replace a file of another kind.
+pub fn check_session_output(path: &Path) -> anyhow::Result<()> {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    if !name.ends_with(".json") {
+        anyhow::bail!(
+            "{}: a session is written as {} (or .json)",
+            path.display(),
+            fingerwalk_core::session::FILE_EXTENSION
+        );
     }
     Ok(())
 }

@@ -16,25 +16,44 @@ pub struct Args<'a> {
     pub seed: u64,
 }
 
+/// The generator clamps what is out of range; the command line refuses it
+/// instead, so that `--seconds 7200` does not quietly give an hour.
+const MAX_SECONDS: f32 = 3600.0;
+const MIN_SECONDS: f32 = 0.1;
+const MAX_TURN_DEG_PER_S: f32 = 360.0;
+
 pub fn run(a: Args<'_>) -> anyhow::Result<()> {
+    super::export::check_session_output(a.output)?;
     let mut p = if a.run {
         GeneratorParams::run()
     } else {
         GeneratorParams::walk()
     };
     if let Some(s) = a.seconds {
-        if !(s.is_finite() && s > 0.0 && s <= 86_400.0) {
-            anyhow::bail!("--seconds must be in (0, 86400], got {s}");
+        if !(s.is_finite() && (MIN_SECONDS..=MAX_SECONDS).contains(&s)) {
+            anyhow::bail!("--seconds must be in [{MIN_SECONDS}, {MAX_SECONDS}], got {s}");
         }
         p.duration_secs = s;
     }
-    if !a.turn_deg_per_s.is_finite() {
-        anyhow::bail!("--turn must be a number of degrees per second");
+    if !(a.turn_deg_per_s.is_finite() && a.turn_deg_per_s.abs() <= MAX_TURN_DEG_PER_S) {
+        anyhow::bail!(
+            "--turn must be in [-{MAX_TURN_DEG_PER_S}, {MAX_TURN_DEG_PER_S}] degrees per second, got {}",
+            a.turn_deg_per_s
+        );
+    }
+    let turn_to = a.turn_to_secs.unwrap_or(p.duration_secs);
+    let in_take = |t: f32| t.is_finite() && (0.0..=p.duration_secs).contains(&t);
+    if !in_take(a.turn_from_secs) || !in_take(turn_to) || a.turn_from_secs >= turn_to {
+        anyhow::bail!(
+            "--turn-from {} and --turn-to {turn_to} must be times in the take (0 to {} s), --turn-from first",
+            a.turn_from_secs,
+            p.duration_secs
+        );
     }
     if a.turn_deg_per_s != 0.0 {
         p.turns = vec![TurnSegment {
             start_secs: a.turn_from_secs,
-            end_secs: a.turn_to_secs.unwrap_or(p.duration_secs),
+            end_secs: turn_to,
             rate_deg_per_s: a.turn_deg_per_s,
         }];
     }

@@ -7,6 +7,7 @@ mod eval;
 mod export;
 mod generate;
 mod model_arg;
+mod peak_memory;
 mod plot_contacts;
 mod render;
 mod session_from_bvh;
@@ -38,6 +39,9 @@ pub enum Command {
         /// Output file; the format follows the extension.
         #[arg(short, long)]
         output: PathBuf,
+        /// Print one line: frames, seconds, peak memory.
+        #[arg(long)]
+        stats: bool,
     },
     /// Draws foot heights, speeds and the detected contacts of a BVH to a PNG.
     PlotContacts {
@@ -63,20 +67,30 @@ pub enum Command {
         #[arg(short, long)]
         output: PathBuf,
     },
-    /// Synthesizes a session's motion and exports it (.glb, .gltf or .bvh).
+    /// Synthesizes a session's motion and exports it (.glb, .gltf or .bvh);
+    /// given a folder, every .fwalk.json in it, into an output folder.
     Synth {
+        /// A session (.fwalk.json), or a folder of sessions.
         session: PathBuf,
+        /// Output file (its extension sets the format), or output folder.
         #[arg(short, long)]
         output: PathBuf,
         /// Model folder (model.json, movement.onnx, pose.onnx); default: built in.
         #[arg(long)]
         model: Option<PathBuf>,
-        /// Print one line: frames, synthesis time, microseconds per frame.
+        /// Print one line: frames, synthesis time, microseconds per frame,
+        /// peak memory (a folder: takes, frames, takes/s, frames/s).
         #[arg(long)]
         stats: bool,
         /// Export the raw network output, without the foot-lock clean-up.
         #[arg(long)]
         raw: bool,
+        /// For a folder of sessions: the format of the outputs.
+        #[arg(long, value_enum)]
+        format: Option<export::Format>,
+        /// For a folder of sessions: worker threads (default: every core).
+        #[arg(long)]
+        jobs: Option<usize>,
     },
     /// Re-synthesizes mocap takes from their sessions and measures the result.
     Eval {
@@ -172,13 +186,36 @@ pub enum Split {
 #[error("the exports differ by more than the tolerance")]
 pub struct DiffFailed;
 
+/// An error chain as one line, most specific last, skipping causes already
+/// contained in the message before them (thiserror messages often embed
+/// their source): the one-line message of DESIGN.md, also used for each
+/// failed take of a batch.
+pub fn one_line(e: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in e.chain() {
+        let p = cause.to_string();
+        if out.contains(p.as_str()) {
+            continue;
+        }
+        if !out.is_empty() {
+            out.push_str(": ");
+        }
+        out.push_str(p.lines().next().unwrap_or_default());
+    }
+    out
+}
+
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Some(Command::Edit { session }) => fingerwalk::editor::run_native(
             session.as_deref(),
             fingerwalk::editor::ModelSource::Builtin,
         ),
-        Some(Command::Convert { input, output }) => convert::run(&input, &output),
+        Some(Command::Convert {
+            input,
+            output,
+            stats,
+        }) => convert::run(&input, &output, stats),
         Some(Command::PlotContacts { input, output }) => plot_contacts::run(&input, &output),
         Some(Command::Dataset {
             bvh,
@@ -192,12 +229,16 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             model,
             stats,
             raw,
+            format,
+            jobs,
         }) => synth::run(synth::Args {
             session: &session,
             output: &output,
             model: model.as_deref(),
             stats,
             raw,
+            format,
+            jobs,
         }),
         Some(Command::Eval {
             bvh,

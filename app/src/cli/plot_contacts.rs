@@ -13,7 +13,21 @@ const WIDTH: u32 = 1600;
 const HEIGHT: u32 = 1000;
 
 pub fn run(input: &Path, output: &Path) -> anyhow::Result<()> {
+    if !output
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"))
+    {
+        anyhow::bail!("{}: the plot is written as .png", output.display());
+    }
+    super::export::refuse_overwriting_input(input, output)?;
     let motion = bvh::read_file(input, bvh::ReadOptions::default())?;
+    // An empty take used to give an empty plot and exit status 0.
+    if motion.frame_count() == 0 {
+        anyhow::bail!(
+            "{}: the take has no frames: nothing to plot",
+            input.display()
+        );
+    }
     let params = ContactParams::default();
     let feats = features::compute_with(&motion, &params)
         .with_context(|| format!("{}: cannot compute foot contacts", input.display()))?;

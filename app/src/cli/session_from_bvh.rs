@@ -7,6 +7,8 @@ use anyhow::Context as _;
 use fingerwalk_core::{bvh, features, mocap_session};
 
 pub fn run(input: &Path, output: &Path) -> anyhow::Result<()> {
+    super::export::check_session_output(output)?;
+    super::export::refuse_overwriting_input(input, output)?;
     let motion = bvh::read_file(input, bvh::ReadOptions::default())?;
     let feats = features::compute(&motion)
         .with_context(|| format!("{}: cannot compute features", input.display()))?;

@@ -1,12 +1,26 @@
-//! `fingerwalk synth SESSION -o OUT.glb|.gltf|.bvh [--model DIR] [--stats]`
+//! `fingerwalk synth SESSION -o OUT.glb|.gltf|.bvh [--model DIR] [--stats]`,
+//! and `fingerwalk synth DIR -o OUTDIR [--format glb|gltf|bvh] [--jobs N]`:
+//! every `*.fwalk.json` of a folder, synthesized on every core.
+//!
+//! The batch is a work queue: each thread owns one [`Model`] (its run
+//! functions take `&mut self`) and takes the next session when it is done,
+//! so long and short takes share the cores evenly. A take's motion is
+//! written and dropped before the next is read, so memory stays flat
+//! however many takes the folder holds. A take that fails is reported with
+//! its name and the others go on; the exit status is 1 at the end if any
+//! failed.
 
-use std::path::Path;
+use std::panic::AssertUnwindSafe;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
-use fingerwalk_core::session::Session;
-use fingerwalk_core::synth::{self, SynthOptions};
+use anyhow::{Context as _, bail};
+use fingerwalk_core::session::{FILE_EXTENSION, Session};
+use fingerwalk_core::synth::{self, Model, SynthOptions};
 
-use super::{export, model_arg};
+use super::{export, model_arg, one_line, peak_memory};
 
 pub struct Args<'a> {
     pub session: &'a Path,
@@ -14,9 +28,22 @@ pub struct Args<'a> {
     pub model: Option<&'a Path>,
     pub stats: bool,
     pub raw: bool,
+    /// Batch mode: the format of every output (default .glb).
+    pub format: Option<export::Format>,
+    /// Batch mode: worker threads (default: every core).
+    pub jobs: Option<usize>,
 }
 
 pub fn run(a: Args<'_>) -> anyhow::Result<()> {
+    if a.session.is_dir() {
+        return run_batch(&a);
+    }
+    if a.format.is_some() || a.jobs.is_some() {
+        bail!(
+            "--format and --jobs are for a folder of sessions; {} is one session (the output's extension sets its format)",
+            a.session.display()
+        );
+    }
     export::Format::from_path(a.output)?;
     let session = Session::load(a.session)?;
     let load_start = Instant::now();
@@ -30,12 +57,174 @@ pub fn run(a: Args<'_>) -> anyhow::Result<()> {
     if a.stats {
         let secs = result.total_time.as_secs_f64();
         println!(
-            "frames {frames}  synthesis {secs:.3} s  {:.1} us/frame  (networks {:.3} s, model load {:.3} s)",
+            "frames {frames}  synthesis {secs:.3} s  {:.1} us/frame  (networks {:.3} s, model load {:.3} s)  {}",
             secs * 1e6 / frames.max(1) as f64,
             result.network_time.as_secs_f64(),
-            load_time.as_secs_f64()
+            load_time.as_secs_f64(),
+            peak_memory::describe()
         );
     }
     eprintln!("wrote {} ({frames} frames)", a.output.display());
+    Ok(())
+}
+
+/// The sessions of a folder, sorted by name (a stable order for progress
+/// lines and reports).
+fn sessions_in(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .with_context(|| format!("{}: cannot read the folder", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.file_name()
+                .is_some_and(|n| n.to_string_lossy().ends_with(FILE_EXTENSION))
+        })
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        bail!(
+            "{}: no {FILE_EXTENSION} sessions in the folder",
+            dir.display()
+        );
+    }
+    Ok(files)
+}
+
+/// `NAME.fwalk.json` -> `OUTDIR/NAME.glb` (or the chosen format).
+fn output_for(session: &Path, out_dir: &Path, format: export::Format) -> PathBuf {
+    let name = session
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let stem = name.strip_suffix(FILE_EXTENSION).unwrap_or(&name);
+    out_dir.join(format!("{stem}.{}", format.extension()))
+}
+
+/// One take of a batch: read, synthesize, write. Errors name the session.
+fn synth_one(model: &mut Model, session: &Path, output: &Path, raw: bool) -> anyhow::Result<usize> {
+    let s = Session::load(session)?;
+    let result = synth::synthesize(model, &s, SynthOptions { foot_lock: !raw })
+        .map_err(|e| anyhow::anyhow!("{}: {e}", session.display()))?;
+    let motion = if raw { &result.raw } else { &result.cleaned };
+    export::write_motion(motion, output)?;
+    Ok(motion.frame_count())
+}
+
+/// What became of one take.
+struct Outcome {
+    name: String,
+    result: Result<usize, String>,
+}
+
+fn run_batch(a: &Args<'_>) -> anyhow::Result<()> {
+    let format = a.format.unwrap_or(export::Format::Glb);
+    if a.output.exists() && !a.output.is_dir() {
+        bail!(
+            "{}: not a folder (a folder of sessions is synthesized into a folder)",
+            a.output.display()
+        );
+    }
+    let files = sessions_in(a.session)?;
+    if a.jobs == Some(0) {
+        bail!("--jobs must be at least 1");
+    }
+    std::fs::create_dir_all(a.output)
+        .with_context(|| format!("{}: cannot create the output folder", a.output.display()))?;
+    let total = files.len();
+    let threads = a
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .min(total);
+    // Load one model first: a bad --model is one error, not one per thread.
+    let first_model = model_arg::load(a.model)?;
+    let first_model = Mutex::new(Some(first_model));
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let outcomes: Mutex<Vec<Option<Outcome>>> = Mutex::new((0..total).map(|_| None).collect());
+    let start = Instant::now();
+    std::thread::scope(|s| -> anyhow::Result<()> {
+        let workers: Vec<_> = (0..threads)
+            .map(|_| {
+                s.spawn(|| -> anyhow::Result<()> {
+                    let taken = first_model.lock().ok().and_then(|mut m| m.take());
+                    let mut model = match taken {
+                        Some(m) => m,
+                        None => model_arg::load(a.model)?,
+                    };
+                    loop {
+                        let i = next.fetch_add(1, Ordering::Relaxed);
+                        if i >= total {
+                            return Ok(());
+                        }
+                        let session = &files[i];
+                        let name = session
+                            .file_name()
+                            .map(|n| n.to_string_lossy().into_owned())
+                            .unwrap_or_default();
+                        let output = output_for(session, a.output, format);
+                        // A panic (a bug) in one take must not take the
+                        // others down: it is reported like any failure.
+                        let result = std::panic::catch_unwind(AssertUnwindSafe(|| {
+                            synth_one(&mut model, session, &output, a.raw)
+                        }));
+                        let result = match result {
+                            Ok(r) => r.map_err(|e| one_line(&e)),
+                            Err(_) => {
+                                // The model may be mid-step: start afresh.
+                                model = model_arg::load(a.model)?;
+                                Err(format!("{}: synthesis panicked (a bug)", session.display()))
+                            }
+                        };
+                        let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+                        match &result {
+                            Ok(frames) => eprintln!(
+                                "synth: [{d}/{total}] {name}: {frames} frames ({:.1} s)",
+                                start.elapsed().as_secs_f32()
+                            ),
+                            Err(e) => eprintln!("synth: [{d}/{total}] {name}: FAILED: {e}"),
+                        }
+                        if let Ok(mut o) = outcomes.lock() {
+                            o[i] = Some(Outcome { name, result });
+                        }
+                    }
+                })
+            })
+            .collect();
+        for w in workers {
+            w.join()
+                .map_err(|_| anyhow::anyhow!("a synthesis thread panicked"))??;
+        }
+        Ok(())
+    })?;
+    let secs = start.elapsed().as_secs_f64();
+    let outcomes = outcomes
+        .into_inner()
+        .map_err(|_| anyhow::anyhow!("a synthesis thread panicked"))?;
+    let mut frames = 0usize;
+    let mut failed = Vec::new();
+    for (o, file) in outcomes.into_iter().zip(&files) {
+        match o {
+            Some(Outcome { result: Ok(n), .. }) => frames += n,
+            Some(Outcome { name, .. }) => failed.push(name),
+            None => failed.push(file.display().to_string()),
+        }
+    }
+    let ok = total - failed.len();
+    let summary = format!(
+        "takes {ok}  failed {}  frames {frames}  seconds {secs:.2}  takes/s {:.2}  frames/s {:.0}  threads {threads}",
+        failed.len(),
+        ok as f64 / secs,
+        frames as f64 / secs,
+    );
+    eprintln!("synth: {summary} -> {}", a.output.display());
+    if a.stats {
+        println!("{summary}  {}", peak_memory::describe());
+    }
+    if !failed.is_empty() {
+        bail!(
+            "{} of {total} takes failed: {}",
+            failed.len(),
+            failed.join(", ")
+        );
+    }
     Ok(())
 }
