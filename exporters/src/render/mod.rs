@@ -200,11 +200,11 @@ pub fn render_frame(
     TARGET.with(|cell| {
         let mut slot = cell.borrow_mut();
         let target = match slot.as_mut() {
-            Some(t) if t.width == w && t.height == h => {
+            Some(t) if t.width == w && t.height == h && t.factor == s => {
                 t.clear();
                 t
             }
-            _ => slot.insert(Target::new(w, h)),
+            _ => slot.insert(Target::new(w, h, s)),
         };
         Ok(draw(scene, motion, frame, opts, target))
     })
@@ -217,7 +217,6 @@ fn draw(
     opts: &RenderOptions,
     target: &mut Target,
 ) -> (u32, u32, Vec<u8>) {
-    let s = opts.supersample;
     let (w, h) = (target.width, target.height);
     let cam = opts
         .camera_override
@@ -313,7 +312,7 @@ fn draw(
     let hips = world
         .get(1.min(world.len().saturating_sub(1)))
         .map(|w| w.translation);
-    target.resolve(s, &cam, &look, hips)
+    target.resolve(&cam, &look, hips)
 }
 
 const ARROW: [f32; 4] = [0.85, 0.45, 0.05, 1.0];
