@@ -22,7 +22,15 @@ pub fn read_file(path: &Path) -> Result<Motion> {
         path: path.to_path_buf(),
         source,
     })?;
-    let gltf = gltf::Gltf::from_slice(&bytes).map_err(|e| bad(path, e.to_string()))?;
+    read_slice(&bytes, path)
+}
+
+/// Reads the bytes of a `.glb` or `.gltf` as a motion. `path` names the file
+/// in messages, gives the motion its name and is where external buffer URIs
+/// are resolved from (a GLB with an embedded BIN chunk reads no file). Split
+/// from [`read_file`] so the reader can be fuzzed and tested from memory.
+pub fn read_slice(bytes: &[u8], path: &Path) -> Result<Motion> {
+    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| bad(path, e.to_string()))?;
     let mut buffers = Vec::new();
     for buffer in gltf.buffers() {
         let data = match buffer.source() {
@@ -30,13 +38,7 @@ pub fn read_file(path: &Path) -> Result<Motion> {
                 .blob
                 .clone()
                 .ok_or_else(|| bad(path, "the GLB has no BIN chunk"))?,
-            gltf::buffer::Source::Uri(uri) => {
-                if uri.starts_with("data:") {
-                    return Err(bad(path, "data: URIs are not supported"));
-                }
-                let p = path.parent().unwrap_or(Path::new(".")).join(uri);
-                std::fs::read(&p).map_err(|source| Error::Io { path: p, source })?
-            }
+            gltf::buffer::Source::Uri(uri) => read_external(path, uri, buffer.length())?,
         };
         if data.len() < buffer.length() {
             return Err(bad(
@@ -53,12 +55,43 @@ pub fn read_file(path: &Path) -> Result<Motion> {
     from_document(&gltf.document, &buffers, &name).map_err(|m| bad(path, m))
 }
 
+/// Reads an external buffer: `uri` relative to the folder of `path`, at most
+/// `length` bytes of it. Only regular files are read, so that a URI naming a
+/// device or a pipe (`/dev/zero`) cannot make the reader run forever.
+fn read_external(path: &Path, uri: &str, length: usize) -> Result<Vec<u8>> {
+    use std::io::Read;
+    if uri.starts_with("data:") {
+        return Err(bad(path, "data: URIs are not supported"));
+    }
+    let p = path.parent().unwrap_or(Path::new(".")).join(uri);
+    let io = |source| Error::Io {
+        path: p.clone(),
+        source,
+    };
+    let file = std::fs::File::open(&p).map_err(io)?;
+    if !file.metadata().map_err(io)?.is_file() {
+        return Err(bad(
+            path,
+            format!("buffer '{uri}' is not a regular file ({})", p.display()),
+        ));
+    }
+    let mut data = Vec::new();
+    file.take(length as u64)
+        .read_to_end(&mut data)
+        .map_err(io)?;
+    Ok(data)
+}
+
 fn from_document(doc: &gltf::Document, buffers: &[Vec<u8>], name: &str) -> Result<Motion, String> {
     let nodes: Vec<gltf::Node> = doc.nodes().collect();
     let mut parent = vec![None; nodes.len()];
     for n in &nodes {
         for c in n.children() {
-            parent[c.index()] = Some(n.index());
+            // The validator checks indices, not the shape of the hierarchy;
+            // a node with two parents would make the walk below visit it twice.
+            if parent[c.index()].replace(n.index()).is_some() {
+                return Err(format!("node {} is the child of two nodes", c.index()));
+            }
         }
     }
     // Joint set: the first skin's joints, else every node without a mesh.
@@ -73,13 +106,18 @@ fn from_document(doc: &gltf::Document, buffers: &[Vec<u8>], name: &str) -> Resul
     if joint_set.is_empty() {
         return Err("no joints (no skin and no nodes)".into());
     }
-    let in_set = |i: usize| joint_set.contains(&i);
+    // Membership and, later, joint index by node: tables, not list searches,
+    // so that a file with many nodes is not quadratic.
+    let mut in_set = vec![false; nodes.len()];
+    for &j in &joint_set {
+        in_set[j] = true;
+    }
     // Topological order: depth first from the roots of the joint set.
     let mut order = Vec::new();
     let roots: Vec<usize> = joint_set
         .iter()
         .copied()
-        .filter(|&j| parent[j].is_none_or(|p| !in_set(p)))
+        .filter(|&j| parent[j].is_none_or(|p| !in_set[p]))
         .collect();
     if roots.len() != 1 {
         return Err(format!(
@@ -87,17 +125,23 @@ fn from_document(doc: &gltf::Document, buffers: &[Vec<u8>], name: &str) -> Resul
             roots.len()
         ));
     }
+    let mut joint_of: Vec<Option<usize>> = vec![None; nodes.len()];
     let mut stack = vec![roots[0]];
     while let Some(j) = stack.pop() {
+        // With one parent a node, only a cycle brings a node back.
+        if joint_of[j].is_some() {
+            return Err(format!("node {j} is its own ancestor (a cycle)"));
+        }
+        joint_of[j] = Some(order.len());
         order.push(j);
         let kids: Vec<usize> = nodes[j]
             .children()
             .map(|c| c.index())
-            .filter(|&c| in_set(c))
+            .filter(|&c| in_set[c])
             .collect();
         stack.extend(kids.into_iter().rev());
     }
-    let index_of = |node: usize| order.iter().position(|&o| o == node);
+    let index_of = |node: usize| joint_of.get(node).copied().flatten();
     let mut joints = Vec::with_capacity(order.len());
     let mut rest_t = Vec::new();
     let mut rest_r = Vec::new();
@@ -120,9 +164,16 @@ fn from_document(doc: &gltf::Document, buffers: &[Vec<u8>], name: &str) -> Resul
 
     let anim = doc.animations().next().ok_or("no animation")?;
     let get = |b: gltf::Buffer| buffers.get(b.index()).map(|v| v.as_slice());
+    use gltf::accessor::{DataType, Dimensions};
     // Key times: those of the channel with the most keys.
     let mut times: Vec<f32> = Vec::new();
     for ch in anim.channels() {
+        check_accessor(
+            &ch.sampler().input(),
+            Dimensions::Scalar,
+            &[DataType::F32],
+            buffers,
+        )?;
         let t: Vec<f32> = ch
             .reader(get)
             .read_inputs()
@@ -136,6 +187,12 @@ fn from_document(doc: &gltf::Document, buffers: &[Vec<u8>], name: &str) -> Resul
         return Err("the animation has no keys".into());
     }
     let frames = times.len();
+    let samples = frames
+        .checked_mul(nj)
+        .filter(|&n| n <= MAX_SAMPLES)
+        .ok_or_else(|| {
+            format!("{frames} keys x {nj} joints is more than the {MAX_SAMPLES} samples read")
+        })?;
     let fps = if frames > 1 {
         let f = (frames - 1) as f32 / (times[frames - 1] - times[0]);
         if (f - f.round()).abs() < 1e-3 {
@@ -146,12 +203,33 @@ fn from_document(doc: &gltf::Document, buffers: &[Vec<u8>], name: &str) -> Resul
     } else {
         30.0
     };
-    let mut translations: Vec<Vec3> = (0..frames).flat_map(|_| rest_t.iter().copied()).collect();
-    let mut rotations: Vec<Quat> = (0..frames).flat_map(|_| rest_r.iter().copied()).collect();
+    let mut translations: Vec<Vec3> = Vec::with_capacity(samples);
+    let mut rotations: Vec<Quat> = Vec::with_capacity(samples);
+    for _ in 0..frames {
+        translations.extend_from_slice(&rest_t);
+        rotations.extend_from_slice(&rest_r);
+    }
     for ch in anim.channels() {
         let Some(j) = index_of(ch.target().node().index()) else {
             continue;
         };
+        // Only translations and rotations are read; the reader is not even
+        // asked for other outputs (it panics on some component types).
+        let (dims, types): (_, &[DataType]) = match ch.target().property() {
+            gltf::animation::Property::Translation => (Dimensions::Vec3, &[DataType::F32]),
+            gltf::animation::Property::Rotation => (
+                Dimensions::Vec4,
+                &[
+                    DataType::F32,
+                    DataType::I8,
+                    DataType::U8,
+                    DataType::I16,
+                    DataType::U16,
+                ],
+            ),
+            _ => continue,
+        };
+        check_accessor(&ch.sampler().output(), dims, types, buffers)?;
         let reader = ch.reader(get);
         let input: Vec<f32> = reader
             .read_inputs()
@@ -178,6 +256,70 @@ fn from_document(doc: &gltf::Document, buffers: &[Vec<u8>], name: &str) -> Resul
     }
     let name = anim.name().unwrap_or(name).to_string();
     Motion::new(name, fps, skeleton, translations, rotations).map_err(|e| e.to_string())
+}
+
+/// The most frames x joints samples read: a few hours of a full body at
+/// 30 fps, and about 450 MB, so that a small file naming many keys and many
+/// joints is refused rather than exhausting memory.
+const MAX_SAMPLES: usize = 16 << 20;
+
+/// Checks, for an accessor about to be read, what the `gltf` reader assumes
+/// but does not check (it would panic, or overflow, on the bytes of a broken
+/// or hostile file): the element type the reader is asked for, at least one
+/// element, no sparse storage, a byte stride no smaller than an element, and
+/// every element inside its buffer view and the view inside its buffer.
+fn check_accessor(
+    accessor: &gltf::Accessor,
+    dims: gltf::accessor::Dimensions,
+    types: &[gltf::accessor::DataType],
+    buffers: &[Vec<u8>],
+) -> Result<(), String> {
+    let i = accessor.index();
+    if accessor.dimensions() != dims || !types.contains(&accessor.data_type()) {
+        return Err(format!(
+            "accessor {i} holds {:?} {:?}; {dims:?} of {types:?} is needed",
+            accessor.dimensions(),
+            accessor.data_type()
+        ));
+    }
+    if accessor.sparse().is_some() {
+        return Err(format!("accessor {i} is sparse; not supported"));
+    }
+    let count = accessor.count();
+    if count == 0 {
+        return Err(format!("accessor {i} has no elements"));
+    }
+    let view = accessor
+        .view()
+        .ok_or_else(|| format!("accessor {i} has no buffer view"))?;
+    let size = accessor.size();
+    let stride = view.stride().unwrap_or(size);
+    if stride < size {
+        return Err(format!(
+            "buffer view {} has a byte stride of {stride}, less than the {size} bytes of an element of accessor {i}",
+            view.index()
+        ));
+    }
+    let buffer_len = buffers.get(view.buffer().index()).map_or(0, Vec::len);
+    let view_end = view.offset().checked_add(view.length());
+    if view_end.is_none_or(|end| end > buffer_len) {
+        return Err(format!(
+            "buffer view {} reaches past the end of buffer {}",
+            view.index(),
+            view.buffer().index()
+        ));
+    }
+    let accessor_end = stride
+        .checked_mul(count - 1)
+        .and_then(|n| n.checked_add(size))
+        .and_then(|n| n.checked_add(accessor.offset()));
+    if accessor_end.is_none_or(|end| end > view.length()) {
+        return Err(format!(
+            "accessor {i} ({count} elements) reaches past the end of buffer view {}",
+            view.index()
+        ));
+    }
+    Ok(())
 }
 
 /// Linear sampling of keyed values at time `t` (clamped at the ends).

@@ -294,7 +294,14 @@ fn parse_named(text: &str, name: &str, options: ReadOptions) -> Result<Motion, L
     if root_kw != "ROOT" {
         return err(root_line, format!("expected 'ROOT', found '{root_kw}'"));
     }
-    parse_joint(&mut toks, None, options.scale, &mut joints, &mut channels)?;
+    parse_joint(
+        &mut toks,
+        None,
+        0,
+        options.scale,
+        &mut joints,
+        &mut channels,
+    )?;
     if let Some((t, l)) = toks.peek() {
         if motion_line.is_none() {
             return err(l, format!("expected 'MOTION', found '{t}'"));
@@ -358,9 +365,15 @@ fn parse_named(text: &str, name: &str, options: ReadOptions) -> Result<Motion, L
         .sum();
     // Reserve for the declared frames, but no more than the rest of the text
     // can hold (a frame takes at least two bytes a value), so that a bogus
-    // "Frames:" cannot ask for an impossible allocation.
+    // "Frames:" cannot ask for an impossible allocation. With no channels no
+    // frame line can be read (it would hold values), so nothing is reserved.
     let rest = text.len().saturating_sub(line_start(text, ft_line));
-    let capacity = frames.min(rest / (2 * total).max(1) + 1) * nj;
+    let frames_that_fit = if total == 0 {
+        0
+    } else {
+        rest / (2 * total) + 1
+    };
+    let capacity = frames.min(frames_that_fit) * nj;
     let mut translations = Vec::with_capacity(capacity);
     let mut rotations = Vec::with_capacity(capacity);
     let mut values = vec![0f32; total];
@@ -429,14 +442,26 @@ fn parse_named(text: &str, name: &str, options: ReadOptions) -> Result<Motion, L
     })
 }
 
+/// How deep JOINT blocks may nest. A body is a dozen levels deep; the limit
+/// keeps the recursion of [`parse_joint`] from overflowing the stack on a
+/// file of nested blocks.
+const MAX_JOINT_DEPTH: usize = 1000;
+
 fn parse_joint(
     toks: &mut Tokens<'_>,
     parent: Option<usize>,
+    depth: usize,
     scale: f32,
     joints: &mut Vec<Joint>,
     channels: &mut Vec<JointChannels>,
 ) -> Result<(), LineError> {
     let (name, name_line) = toks.next("a joint name")?;
+    if depth >= MAX_JOINT_DEPTH {
+        return err(
+            name_line,
+            format!("joints are nested more than {MAX_JOINT_DEPTH} levels deep"),
+        );
+    }
     if name == "{" {
         return err(name_line, "joint has no name");
     }
@@ -498,7 +523,7 @@ fn parse_joint(
                 }
                 channels[index].channels = list;
             }
-            "JOINT" => parse_joint(toks, Some(index), scale, joints, channels)?,
+            "JOINT" => parse_joint(toks, Some(index), depth + 1, scale, joints, channels)?,
             "End" => {
                 toks.expect("Site")?;
                 toks.expect("{")?;

@@ -14,7 +14,10 @@ use std::time::{Duration, Instant};
 use glam::{Quat, Vec3};
 
 pub use footlock::{BLEND_FRAMES, foot_lock};
-pub use model::{CONTACT_DIM, Model, ModelError, ModelFiles, ModelMeta, TARGET_DIM, builtin_files};
+pub use model::{
+    CONTACT_DIM, CheckedMeta, MetaShapes, Model, ModelError, ModelFiles, ModelMeta, TARGET_DIM,
+    builtin_files,
+};
 pub use stream::{Stream, SynthFrame};
 
 use crate::features::InputFrame;

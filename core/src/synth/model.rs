@@ -144,68 +144,37 @@ fn parse_meta(bytes: &[u8], path: &Path) -> Result<ModelMeta, ModelError> {
     Ok(meta)
 }
 
-/// A loaded, checked model, ready to run.
+/// What [`ModelMeta::parse_checked`] gives: the metadata and what was built
+/// from it while checking it against this code's layout.
 #[derive(Debug)]
-pub struct Model {
+pub struct CheckedMeta {
     pub meta: ModelMeta,
     pub skeleton: Skeleton,
     pub layout: StateLayout,
     pub rig: Rig,
-    pub(super) movement: Network,
-    pub(super) pose: Network,
-    pub(super) move_hidden: Vec<usize>,
-    pub(super) gate_hidden: Vec<usize>,
+    pub shapes: MetaShapes,
 }
 
-impl Model {
-    /// The built-in model.
-    pub fn builtin() -> Result<Self, ModelError> {
-        Self::load(&builtin_files())
-    }
+/// The network input shapes named in the metadata (movement `x`, `h`; pose
+/// `x_gate`, `h`, `x`).
+#[derive(Clone, Debug)]
+pub struct MetaShapes {
+    pub mx: Vec<usize>,
+    pub mh: Vec<usize>,
+    pub gx: Vec<usize>,
+    pub gh: Vec<usize>,
+    pub px: Vec<usize>,
+}
 
-    /// A model folder (`--model DIR`).
-    pub fn from_dir(dir: &Path) -> Result<Self, ModelError> {
-        Self::load(&ModelFiles::from_dir(dir)?)
-    }
-
-    pub fn style_count(&self) -> usize {
-        self.meta.styles.len() + 1
-    }
-
-    /// Index of a style in the one-hot input (0 = no style).
-    pub fn style_index(&self, style: Option<&str>) -> Option<usize> {
-        match style {
-            None => Some(0),
-            Some(s) => self.meta.styles.iter().position(|x| x == s).map(|i| i + 1),
-        }
-    }
-
-    /// One raw call of the movement network (for checks against PyTorch):
-    /// `(root_delta, h_out)`.
-    pub fn run_movement(&mut self, x: &[f32], h: &[f32]) -> Result<(Vec<f32>, Vec<f32>), String> {
-        let mut out = [Vec::new(), Vec::new()];
-        self.movement.run(&[x, h], &mut out)?;
-        let [a, b] = out;
-        Ok((a, b))
-    }
-
-    /// One raw call of the pose network: `(state, h_out, weights)`.
-    pub fn run_pose(
-        &mut self,
-        x_gate: &[f32],
-        h: &[f32],
-        x: &[f32],
-    ) -> Result<[Vec<f32>; 3], String> {
-        let mut out = [Vec::new(), Vec::new(), Vec::new()];
-        self.pose.run(&[x_gate, h, x], &mut out)?;
-        Ok(out)
-    }
-
-    pub fn load(files: &ModelFiles) -> Result<Self, ModelError> {
-        let meta_path = files.origin.join("model.json");
-        let meta = parse_meta(&files.meta_json, &meta_path)?;
+impl ModelMeta {
+    /// Parses `model.json` and runs every check of [`Model::load`] that comes
+    /// before the networks are read: format, feature version, skeleton, rig,
+    /// state layout, input layouts and shapes. Pure (no files, no tract), so
+    /// it can be fuzzed and tested on its own; `path` is only for messages.
+    pub fn parse_checked(json: &[u8], path: &Path) -> Result<CheckedMeta, ModelError> {
+        let meta = parse_meta(json, path)?;
         let invalid = |message: String| ModelError::Invalid {
-            path: meta_path.clone(),
+            path: path.to_path_buf(),
             message,
         };
         // Skeleton and state layout, checked against this code's layout.
@@ -302,14 +271,102 @@ impl Model {
         let gh = shape(&meta.pose, "in", "h")?;
         let px = shape(&meta.pose, "in", "x")?;
         let sum: fn(&[(String, usize)]) -> usize = |l| l.iter().map(|(_, n)| n).sum();
-        if mx.iter().product::<usize>() != sum(&meta.movement.x_layout)
-            || gx.iter().product::<usize>() != sum(&meta.pose.x_gate_layout)
-            || px.iter().product::<usize>() != sum(&meta.pose.x_layout)
+        // Shapes come from the file: a product that overflows is refused,
+        // not wrapped (or panicked on) into a wrong size.
+        let size = |v: &[usize], what: &str| -> Result<usize, ModelError> {
+            v.iter()
+                .try_fold(1usize, |a, &b| a.checked_mul(b))
+                .ok_or_else(|| invalid(format!("input shape {what} {v:?} is too large")))
+        };
+        if size(&mx, "movement x")? != sum(&meta.movement.x_layout)
+            || size(&gx, "pose x_gate")? != sum(&meta.pose.x_gate_layout)
+            || size(&px, "pose x")? != sum(&meta.pose.x_layout)
         {
             return Err(invalid(
                 "input shapes disagree with the input layouts".into(),
             ));
         }
+        size(&mh, "movement h")?;
+        size(&gh, "pose h")?;
+        Ok(CheckedMeta {
+            meta,
+            skeleton,
+            layout,
+            rig,
+            shapes: MetaShapes { mx, mh, gx, gh, px },
+        })
+    }
+}
+
+/// A loaded, checked model, ready to run.
+#[derive(Debug)]
+pub struct Model {
+    pub meta: ModelMeta,
+    pub skeleton: Skeleton,
+    pub layout: StateLayout,
+    pub rig: Rig,
+    pub(super) movement: Network,
+    pub(super) pose: Network,
+    pub(super) move_hidden: Vec<usize>,
+    pub(super) gate_hidden: Vec<usize>,
+}
+
+impl Model {
+    /// The built-in model.
+    pub fn builtin() -> Result<Self, ModelError> {
+        Self::load(&builtin_files())
+    }
+
+    /// A model folder (`--model DIR`).
+    pub fn from_dir(dir: &Path) -> Result<Self, ModelError> {
+        Self::load(&ModelFiles::from_dir(dir)?)
+    }
+
+    pub fn style_count(&self) -> usize {
+        self.meta.styles.len() + 1
+    }
+
+    /// Index of a style in the one-hot input (0 = no style).
+    pub fn style_index(&self, style: Option<&str>) -> Option<usize> {
+        match style {
+            None => Some(0),
+            Some(s) => self.meta.styles.iter().position(|x| x == s).map(|i| i + 1),
+        }
+    }
+
+    /// One raw call of the movement network (for checks against PyTorch):
+    /// `(root_delta, h_out)`.
+    pub fn run_movement(&mut self, x: &[f32], h: &[f32]) -> Result<(Vec<f32>, Vec<f32>), String> {
+        let mut out = [Vec::new(), Vec::new()];
+        self.movement.run(&[x, h], &mut out)?;
+        let [a, b] = out;
+        Ok((a, b))
+    }
+
+    /// One raw call of the pose network: `(state, h_out, weights)`.
+    pub fn run_pose(
+        &mut self,
+        x_gate: &[f32],
+        h: &[f32],
+        x: &[f32],
+    ) -> Result<[Vec<f32>; 3], String> {
+        let mut out = [Vec::new(), Vec::new(), Vec::new()];
+        self.pose.run(&[x_gate, h, x], &mut out)?;
+        Ok(out)
+    }
+
+    pub fn load(files: &ModelFiles) -> Result<Self, ModelError> {
+        let meta_path = files.origin.join("model.json");
+        let CheckedMeta {
+            meta,
+            skeleton,
+            layout,
+            rig,
+            shapes,
+        } = ModelMeta::parse_checked(&files.meta_json, &meta_path)?;
+        let MetaShapes { mx, mh, gx, gh, px } = shapes;
+        let d = layout.dim();
+        // The products cannot overflow: `parse_checked` computed them checked.
         let n = |v: &[usize]| v.iter().product::<usize>();
         let net_err = |file: &str, e: String| ModelError::Invalid {
             path: files.origin.join(file),
