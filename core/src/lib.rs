@@ -15,6 +15,7 @@ pub mod metrics;
 pub mod mocap_session;
 pub mod motion;
 pub mod pose;
+pub mod resample;
 pub mod rig;
 pub mod session;
 pub mod skeleton;

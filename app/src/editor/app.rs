@@ -945,12 +945,14 @@ impl EditorApp {
         }
         let frames = self.export_frames();
         let source = self.export_source();
+        let take_fps = source.as_ref().map_or(30.0, |s| s.cleaned.fps());
         export_dialog_ui(
             ctx,
             &mut self.rt.export,
             &mut self.export_settings,
             source,
             frames,
+            take_fps,
         );
     }
 

@@ -1,6 +1,6 @@
 //! The export dialog: glTF (.glb or .gltf), BVH or PNG frames, with a frame
-//! range, in place or with root motion, raw or cleaned motion, and the
-//! file name. Exports run on a thread with progress; the dialog says
+//! range, a frame rate (the take's, or resampled), in place or with root
+//! motion, raw or cleaned motion, and the file name. Exports run on a thread with progress; the dialog says
 //! clearly when they are done or why they failed. Outputs are written to
 //! a temporary file and renamed by the writers, so a failed export leaves
 //! no partial file.
@@ -11,6 +11,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc::{Receiver, channel};
 
 use anyhow::Context as _;
+use fingerwalk_core::resample;
 use fingerwalk_core::rig::Rig;
 use fingerwalk_core::{Motion, Rigid, Vec3};
 use fingerwalk_exporters::render::{self, Scene};
@@ -64,7 +65,12 @@ pub struct ExportSettings {
     pub raw: bool,
     pub png_width: u32,
     pub png_height: u32,
+    /// Frame rate of the export; 0 = the take's own (no resampling).
+    pub fps: f32,
 }
+
+/// Frame rates offered besides the take's own.
+pub const FPS_PRESETS: [f32; 5] = [24.0, 25.0, 30.0, 50.0, 60.0];
 
 impl Default for ExportSettings {
     fn default() -> Self {
@@ -77,6 +83,7 @@ impl Default for ExportSettings {
             raw: false,
             png_width: 1280,
             png_height: 720,
+            fps: 0.0,
         }
     }
 }
@@ -133,7 +140,8 @@ impl ExportDialog {
         };
         let total = frame_range(settings, motion.frame_count()).map_or(1, |(a, b)| {
             if settings.format == ExportFormat::Png {
-                b - a + 1
+                let fps = export_fps(settings, motion.fps());
+                resample::frame_count(b - a + 1, motion.fps(), fps)
             } else {
                 1
             }
@@ -181,6 +189,11 @@ pub fn frame_range(s: &ExportSettings, frames: usize) -> anyhow::Result<(usize, 
         anyhow::bail!("the frame range {first}..{last} is empty (the take has frames 1..{frames})");
     }
     Ok((first - 1, last - 1))
+}
+
+/// The frame rate an export is written at.
+pub fn export_fps(s: &ExportSettings, take_fps: f32) -> f32 {
+    if s.fps > 0.0 { s.fps } else { take_fps }
 }
 
 /// Frames `first..=last` of `motion`, optionally with the horizontal root
@@ -236,32 +249,47 @@ pub fn run_export(
     }
     let (first, last) = frame_range(s, motion.frame_count())?;
     let m = prepare_motion(motion, first, last, s.in_place)?;
+    let source_frames = m.frame_count();
+    let fps = export_fps(s, m.fps());
+    let m = resample::resample(&m, fps).context("cannot export at this frame rate")?;
     let frames = m.frame_count();
+    let fps_label = format!("{} fps", fps_text(fps));
     match s.format {
         ExportFormat::Glb | ExportFormat::Gltf => {
             let path = with_extension(&path, s.format);
             fingerwalk_exporters::gltf_writer::write_file(&m, &path)
                 .with_context(|| format!("{}: export failed", path.display()))?;
             done.store(1, Ordering::Relaxed);
-            Ok(format!("wrote {} ({frames} frames)", path.display()))
+            // glTF keys are in seconds: Blender places them by its scene
+            // frame rate, which its importer leaves as it is.
+            Ok(format!(
+                "wrote {} ({frames} frames, {fps_label}; set Blender's frame rate to {} before importing)",
+                path.display(),
+                fps_text(fps)
+            ))
         }
         ExportFormat::Bvh => {
             let path = with_extension(&path, s.format);
             fingerwalk_core::bvh::write_file(&m, &path)
                 .with_context(|| format!("{}: export failed", path.display()))?;
             done.store(1, Ordering::Relaxed);
-            Ok(format!("wrote {} ({frames} frames)", path.display()))
+            Ok(format!(
+                "wrote {} ({frames} frames, {fps_label})",
+                path.display()
+            ))
         }
         ExportFormat::Png => {
             std::fs::create_dir_all(&path)
                 .with_context(|| format!("{}: cannot create the folder", path.display()))?;
             let sliced = contacts.map(|c| {
                 [0, 1].map(|k| {
-                    c[k].iter()
+                    let take: Vec<bool> = c[k]
+                        .iter()
                         .skip(first)
-                        .take(frames)
+                        .take(source_frames)
                         .copied()
-                        .collect::<Vec<bool>>()
+                        .collect();
+                    resample::resample_flags(&take, motion.fps(), fps)
                 })
             });
             let scene = Scene::new(&m, sliced.as_ref());
@@ -292,12 +320,18 @@ pub fn run_export(
                 done.store(f + 1, Ordering::Relaxed);
             }
             Ok(format!(
-                "wrote {frames} frames to {} ({})",
+                "wrote {frames} frames ({fps_label}) to {} ({})",
                 path.display(),
                 render::frame_path(Path::new(""), &name, 0).display()
             ))
         }
     }
+}
+
+/// `24`, `29.97`: a frame rate without trailing zeros.
+fn fps_text(fps: f32) -> String {
+    let t = format!("{fps:.3}");
+    t.trim_end_matches('0').trim_end_matches('.').to_owned()
 }
 
 fn with_extension(path: &Path, format: ExportFormat) -> PathBuf {
@@ -320,6 +354,7 @@ pub fn export_dialog_ui(
     settings: &mut ExportSettings,
     source: Option<ExportSource>,
     frames: usize,
+    take_fps: f32,
 ) {
     dlg.poll();
     if !dlg.open {
@@ -377,6 +412,38 @@ pub fn export_dialog_ui(
                             egui::DragValue::new(&mut settings.last_frame).range(0..=frames.max(1)),
                         );
                         ui.weak(format!("(0 = end; the take has {frames})"));
+                    });
+                    ui.end_row();
+                    ui.label("Frame rate");
+                    ui.horizontal(|ui| {
+                        let current = if settings.fps > 0.0 {
+                            format!("{} fps", fps_text(settings.fps))
+                        } else {
+                            format!("the take's ({} fps)", fps_text(take_fps))
+                        };
+                        egui::ComboBox::from_id_salt("export-fps")
+                            .selected_text(current)
+                            .show_ui(ui, |ui| {
+                                ui.selectable_value(
+                                    &mut settings.fps,
+                                    0.0,
+                                    format!("the take's ({} fps)", fps_text(take_fps)),
+                                );
+                                for f in FPS_PRESETS {
+                                    ui.selectable_value(
+                                        &mut settings.fps,
+                                        f,
+                                        format!("{} fps", fps_text(f)),
+                                    );
+                                }
+                            });
+                        ui.add(
+                            egui::DragValue::new(&mut settings.fps)
+                                .range(0.0..=resample::MAX_FPS)
+                                .speed(0.1)
+                                .suffix(" fps"),
+                        )
+                        .on_hover_text("0 = the take's own rate; other rates resample the motion");
                     });
                     ui.end_row();
                     ui.label("Root motion");
@@ -447,6 +514,45 @@ mod tests {
         s.first_frame = 8;
         assert!(frame_range(&s, 10).is_err());
         assert!(frame_range(&ExportSettings::default(), 0).is_err());
+    }
+
+    #[test]
+    fn exports_resample_to_the_chosen_rate() {
+        let dir = std::env::temp_dir().join(format!("fw-export-fps-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("dir");
+        let session =
+            fingerwalk_core::generator::generate(&fingerwalk_core::generator::GeneratorParams {
+                duration_secs: 2.0,
+                ..fingerwalk_core::generator::GeneratorParams::walk()
+            });
+        let mut model = fingerwalk_core::synth::Model::builtin().expect("model");
+        let r = fingerwalk_core::synth::synthesize(&mut model, &session, Default::default())
+            .expect("synth");
+        let frames = r.cleaned.frame_count();
+        let mut s = ExportSettings {
+            format: ExportFormat::Bvh,
+            path: dir.join("take24").to_string_lossy().into_owned(),
+            fps: 24.0,
+            ..ExportSettings::default()
+        };
+        let done = AtomicUsize::new(0);
+        let cam = CameraSettings::default();
+        let msg = run_export(&r.cleaned, &s, None, &cam, &done).expect("export");
+        assert!(msg.contains("24 fps"), "{msg}");
+        let back = fingerwalk_core::bvh::read_file(dir.join("take24.bvh"), Default::default())
+            .expect("read back");
+        assert!((back.fps() - 24.0).abs() < 1e-3, "{}", back.fps());
+        assert_eq!(
+            back.frame_count(),
+            resample::frame_count(frames, 30.0, 24.0)
+        );
+        assert!((back.duration_secs() - r.cleaned.duration_secs()).abs() < 1.0 / 24.0);
+        s.fps = 5000.0;
+        s.path = dir.join("bad").to_string_lossy().into_owned();
+        let e = run_export(&r.cleaned, &s, None, &cam, &done).expect_err("bad fps");
+        assert!(format!("{e:#}").contains("frame rate"), "{e:#}");
+        assert!(!dir.join("bad.bvh").exists());
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]
