@@ -60,10 +60,14 @@ pub fn write_files(files: &[(&Path, &[u8])]) -> Result<()> {
         })();
         staged.map_err(|e| Error::io(path, e))?;
     }
+    // The renames back to back; the folders are synced after all of them
+    // (a sync between two renames would widen the window to a disk flush).
     for (guard, &(path, _)) in guards.iter_mut().zip(files) {
         let tmp_path = guard.0.clone().unwrap_or_default();
         std::fs::rename(&tmp_path, path).map_err(|e| Error::io(path, e))?;
         guard.0 = None;
+    }
+    for &(path, _) in files {
         sync_parent(path);
     }
     Ok(())

@@ -13,6 +13,12 @@ pub fn run(input: &Path, output: &Path, stats: bool) -> anyhow::Result<()> {
     export::refuse_overwriting_input(input, output)?;
     let start = Instant::now();
     let motion = bvh::read_file(input, bvh::ReadOptions::default())?;
+    if motion.frame_count() == 0 {
+        anyhow::bail!(
+            "{}: the take has no frames: nothing to export",
+            input.display()
+        );
+    }
     export::write_motion(&motion, output)?;
     if stats {
         println!(
