@@ -1341,7 +1341,7 @@ fn live_view(model: &ModelInfo, content_id: u64) -> Option<LiveView> {
 }
 
 impl eframe::App for EditorApp {
-    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         let start = Instant::now();
         let ctx = ui.ctx().clone();
         if ctx.input(|i| i.viewport().close_requested())
@@ -1354,9 +1354,12 @@ impl eframe::App for EditorApp {
         self.show(ui);
         super::smoke::drive(self, &ctx);
         let renders = self.rt.viewport.renders;
-        self.rt
-            .stats
-            .record(start.elapsed(), self.rt.viewport.last_render_ms, renders);
+        self.rt.stats.record(
+            start.elapsed(),
+            frame.info().cpu_usage,
+            self.rt.viewport.last_render_ms,
+            renders,
+        );
         if self.rt.log_stats
             && let Some(line) = self.rt.stats.report_if_due(ctx.input(|i| i.time))
         {

@@ -226,12 +226,13 @@ pub fn drive(app: &mut EditorApp, ctx: &egui::Context) {
                     let session = app.rt.doc.session();
                     eprintln!(
                         "editor smoke: recorded {:.2} s, {} left and {} right contacts, {} steering keys; \
-                         ui time per frame over the run: {}; frame interval: {}{}; screenshot {}",
+                         ui time per frame over the run: {}; frame cpu (ui + paint): {}; frame interval: {}{}; screenshot {}",
                         session.duration_secs(),
                         session.contacts(Foot::Left).len(),
                         session.contacts(Foot::Right).len(),
                         session.steering().keys().len(),
                         super::stats::summary(&s.all_ms),
+                        super::stats::summary(&s.all_cpu_ms),
                         super::stats::summary(&s.all_interval_ms),
                         s.live_step_ms
                             .map(|(m, x)| format!(", live synth step mean {m:.2} ms max {x:.2} ms"))

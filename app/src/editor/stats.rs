@@ -1,6 +1,8 @@
 //! Editor frame times: how long each egui frame took on the UI thread
-//! (panels, commands, the viewport render when it re-rendered), and the
-//! live synthesis step time while recording. Logged every few seconds
+//! (panels, commands, the viewport render when it re-rendered), the whole
+//! frame's CPU time as eframe measures it (the UI plus tessellation and
+//! painting, without the vsync wait), and the live synthesis step time
+//! while recording. Logged every few seconds
 //! with `FINGERWALK_STATS=1`.
 
 use std::time::{Duration, Instant};
@@ -16,6 +18,8 @@ pub struct FrameStats {
     interval_ms: Vec<f32>,
     last_frame: Option<Instant>,
     render_ms: Vec<f32>,
+    /// eframe's CPU time of the previous frame (UI + paint, no vsync).
+    cpu_ms: Vec<f32>,
     last_renders: u64,
     last_report: Option<f64>,
     mean_ms: Option<f32>,
@@ -23,13 +27,30 @@ pub struct FrameStats {
     pub all_ms: Vec<f32>,
     /// Every frame interval since start.
     pub all_interval_ms: Vec<f32>,
+    /// Every frame's CPU time (UI + paint) since start.
+    pub all_cpu_ms: Vec<f32>,
     /// (mean, max) of the live synthesis steps of the last recording.
     pub live_step_ms: Option<(f32, f32)>,
 }
 
 impl FrameStats {
-    pub fn record(&mut self, frame: Duration, last_render_ms: Option<f32>, renders: u64) {
+    /// One frame: its UI time, the previous frame's CPU time as eframe
+    /// reports it, and the viewport's render count and last render time.
+    pub fn record(
+        &mut self,
+        frame: Duration,
+        previous_cpu_secs: Option<f32>,
+        last_render_ms: Option<f32>,
+        renders: u64,
+    ) {
         let now = Instant::now();
+        if let Some(cpu) = previous_cpu_secs {
+            let ms = cpu * 1000.0;
+            self.cpu_ms.push(ms);
+            if self.all_cpu_ms.len() < 100_000 {
+                self.all_cpu_ms.push(ms);
+            }
+        }
         if let Some(prev) = self.last_frame {
             let gap = now.duration_since(prev).as_secs_f32() * 1000.0;
             self.interval_ms.push(gap);
@@ -64,9 +85,14 @@ impl FrameStats {
         }
         self.last_report = Some(now);
         let line = format!(
-            "editor stats: {} frames, ui {}, frame interval {}, viewport render {}{}",
+            "editor stats: {} frames, ui {}, frame cpu (ui + paint) {}, frame interval {}, viewport render {}{}",
             self.window_ms.len(),
             summary(&self.window_ms),
+            if self.cpu_ms.is_empty() {
+                "n/a".to_owned()
+            } else {
+                summary(&self.cpu_ms)
+            },
             if self.interval_ms.is_empty() {
                 "n/a".to_owned()
             } else {
@@ -85,6 +111,7 @@ impl FrameStats {
         self.window_ms.clear();
         self.interval_ms.clear();
         self.render_ms.clear();
+        self.cpu_ms.clear();
         Some(line)
     }
 }
@@ -114,11 +141,15 @@ mod tests {
         let mut s = FrameStats::default();
         assert!(s.report_if_due(0.0).is_none());
         for i in 0..10 {
-            s.record(Duration::from_millis(i), Some(3.0), i);
+            s.record(Duration::from_millis(i), Some(0.004), Some(3.0), i);
         }
         assert!(s.report_if_due(1.0).is_none());
         let line = s.report_if_due(2.5).unwrap_or_default();
         assert!(line.contains("10 frames"), "{line}");
+        assert!(
+            line.contains("frame cpu (ui + paint) mean 4.00 ms"),
+            "{line}"
+        );
         assert!(s.mean_ms().is_some_and(|m| (m - 4.5).abs() < 0.01));
     }
 }

@@ -1,8 +1,9 @@
 //! The central viewport: the software renderer's image of the current
 //! frame (`fingerwalk_exporters::render::render_frame`, the one that writes
 //! the PNG frames), uploaded as an egui texture at the viewport's pixel
-//! size, so the animator sees exactly what a render shows. One sample per
-//! pixel while playing or dragging, 2x2 supersampling when still.
+//! size, so the animator sees exactly what a render shows. While playing,
+//! recording or dragging it renders at half size with one sample per pixel
+//! (see [`view_pixels`]); a still view is full size, 2x2 supersampled.
 //!
 //! Rendering runs on its own thread (latest request wins), so a slow
 //! frame never stalls the UI: the view shows the newest finished image.
@@ -18,6 +19,25 @@ use glam::Vec3;
 
 /// Largest image rendered for the viewport (pixels per side).
 const MAX_VIEW_PX: f32 = 2048.0;
+
+/// While the image changes every frame (playing, recording, dragging), a
+/// view wider than this renders at half its size per side with one sample
+/// per pixel, and the texture is scaled up: a quarter of the pixels, so
+/// the image keeps up with the take's frame rate (as Blender lowers its
+/// viewport resolution while navigating). A still view renders at full
+/// size, 2x2 supersampled: what the PNG export writes.
+const INTERACTIVE_FULL_WIDTH_MAX: f32 = 720.0;
+
+/// The render size of a view of `width` x `height` physical pixels.
+pub fn view_pixels(width: f32, height: f32, interacting: bool) -> (u32, u32) {
+    let scale = if interacting && width > INTERACTIVE_FULL_WIDTH_MAX {
+        0.5
+    } else {
+        1.0
+    };
+    let side = |v: f32| (v * scale).round().clamp(16.0, MAX_VIEW_PX) as u32;
+    (side(width), side(height))
+}
 
 /// Camera settings kept between runs.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -406,8 +426,7 @@ pub fn viewport_ui(
         return;
     };
     let ppp = ui.ctx().pixels_per_point();
-    let w = (rect.width() * ppp).clamp(16.0, MAX_VIEW_PX) as u32;
-    let h = (rect.height() * ppp).clamp(16.0, MAX_VIEW_PX) as u32;
+    let (w, h) = view_pixels(rect.width() * ppp, rect.height() * ppp, interacting);
     let options = camera.render_options_at(
         &content.scene.path,
         content.frame,
@@ -463,6 +482,15 @@ mod tests {
 
     fn close(a: Vec3, b: Vec3) -> bool {
         (a - b).length() < 1e-4
+    }
+
+    #[test]
+    fn interactive_views_render_smaller() {
+        assert_eq!(view_pixels(1200.0, 700.0, false), (1200, 700));
+        assert_eq!(view_pixels(1200.0, 700.0, true), (600, 350));
+        // Small views stay sharp; sizes stay within the renderer's range.
+        assert_eq!(view_pixels(640.0, 400.0, true), (640, 400));
+        assert_eq!(view_pixels(5.0, 9000.0, false), (16, 2048));
     }
 
     #[test]
