@@ -2,7 +2,7 @@
 //! an overflow, a huge allocation or a hang.
 #![no_main]
 
-use fingerwalk_core::bvh::read::{parse, ReadOptions};
+use fingerwalk_core::bvh::{parse, ReadOptions};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
