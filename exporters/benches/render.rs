@@ -1,6 +1,8 @@
 //! A 60 s take (1800 frames) rendered at 1280x720 with the default options
 //! (follow camera, 2x2 supersampling) and encoded as PNG on every core, as
 //! `fingerwalk render` does (without the disk writes). Prints the time.
+//! RENDER_BENCH_FRAMES and RENDER_BENCH_THREADS change the frame and
+//! thread counts.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
@@ -25,7 +27,12 @@ fn main() {
     let n = r.cleaned.frame_count().min(frames);
     let next = AtomicUsize::new(0);
     let bytes = AtomicUsize::new(0);
-    let threads = std::thread::available_parallelism().map_or(1, |t| t.get());
+    // RENDER_BENCH_THREADS=1 gives the time of one core (for a machine
+    // whose other core is busy).
+    let threads = std::env::var("RENDER_BENCH_THREADS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |t| t.get()));
     let start = Instant::now();
     std::thread::scope(|s| {
         for _ in 0..threads {
