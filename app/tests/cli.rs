@@ -321,3 +321,62 @@ fn dataset_of_the_whole_training_folder() {
         "dataset: {files} clips, {frames} frames ({val} validation takes), {floats} floats, {secs:.1} s"
     );
 }
+
+#[test]
+fn exports_and_frames_at_another_frame_rate() {
+    let dir = scratch_dir("cli-fps");
+    let bvh = fixture(&dir);
+    let out = dir.join("at24.bvh");
+    let o = fw(&["convert", s(&bvh), "-o", s(&out), "--fps", "24"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&out).unwrap();
+    // 40 frames at 30 fps last 1.3 s: 32 frames at 24 fps.
+    assert!(
+        text.contains("Frames: 32"),
+        "{}",
+        &text[text.find("MOTION").unwrap()..][..60]
+    );
+    assert!(text.contains("Frame Time: 0.04166"), "24 fps frame time");
+    let glb = dir.join("walk60.glb");
+    let o = fw(&[
+        "synth",
+        "samples/walk.fwalk.json",
+        "-o",
+        s(&glb),
+        "--fps",
+        "60",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("at 60 fps"), "{err}");
+    let frames = dir.join("frames");
+    let o = fw(&[
+        "render",
+        s(&bvh),
+        "-o",
+        s(&frames),
+        "--fps",
+        "15",
+        "--width",
+        "64",
+        "--height",
+        "36",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // 1.3 s at 15 fps: 20 frames.
+    let count = std::fs::read_dir(&frames).unwrap().count();
+    assert_eq!(count, 20);
+    for bad in ["0", "-24", "nan", "fast", "100000"] {
+        let o = fw(&[
+            "convert",
+            s(&bvh),
+            "-o",
+            s(&dir.join("x.bvh")),
+            "--fps",
+            bad,
+        ]);
+        assert_eq!(o.status.code(), Some(2), "--fps {bad} is a usage error");
+        assert!(String::from_utf8_lossy(&o.stderr).contains("frame rate"));
+    }
+    assert!(!dir.join("x.bvh").exists());
+}

@@ -7,7 +7,7 @@ use fingerwalk_core::bvh;
 
 use super::{export, peak_memory};
 
-pub fn run(input: &Path, output: &Path, stats: bool) -> anyhow::Result<()> {
+pub fn run(input: &Path, output: &Path, fps: Option<f32>, stats: bool) -> anyhow::Result<()> {
     // Check the output format before reading, so a typo fails fast.
     export::Format::from_path(output)?;
     export::refuse_overwriting_input(input, output)?;
@@ -19,7 +19,7 @@ pub fn run(input: &Path, output: &Path, stats: bool) -> anyhow::Result<()> {
             input.display()
         );
     }
-    export::write_motion(&motion, output)?;
+    export::write_motion(&motion, output, fps)?;
     if stats {
         println!(
             "frames {}  seconds {:.3}  {}",
@@ -28,10 +28,11 @@ pub fn run(input: &Path, output: &Path, stats: bool) -> anyhow::Result<()> {
             peak_memory::describe()
         );
     }
+    let fps = fps.unwrap_or(motion.fps());
     eprintln!(
-        "wrote {} ({} frames, {} joints, {:.2} s)",
+        "wrote {} ({} frames at {fps} fps, {} joints, {:.2} s)",
         output.display(),
-        motion.frame_count(),
+        fingerwalk_core::resample::frame_count(motion.frame_count(), motion.fps(), fps),
         motion.skeleton().len(),
         motion.duration_secs()
     );

@@ -39,17 +39,38 @@ impl Format {
     }
 }
 
-/// Writes `motion` to `path` (atomically: no partial file on failure).
-pub fn write_motion(motion: &Motion, path: &Path) -> anyhow::Result<()> {
+/// Writes `motion` to `path` (atomically: no partial file on failure),
+/// resampled to `fps` when given (`--fps`).
+pub fn write_motion(motion: &Motion, path: &Path, fps: Option<f32>) -> anyhow::Result<()> {
     let format = Format::from_path(path)?;
     if motion.frame_count() == 0 {
         anyhow::bail!("clip '{}' has no frames: nothing to export", motion.name());
     }
+    let resampled;
+    let motion = match fps {
+        Some(fps) => {
+            resampled = fingerwalk_core::resample::resample(motion, fps)?;
+            &resampled
+        }
+        None => motion,
+    };
     match format {
         Format::Glb | Format::Gltf => fingerwalk_exporters::gltf_writer::write_file(motion, path)?,
         Format::Bvh => fingerwalk_core::bvh::write_file(motion, path)?,
     }
     Ok(())
+}
+
+/// Parses `--fps`: a frame rate above 0 and at most
+/// [`fingerwalk_core::resample::MAX_FPS`].
+pub fn parse_fps(s: &str) -> Result<f32, String> {
+    let max = fingerwalk_core::resample::MAX_FPS;
+    match s.trim().parse::<f32>() {
+        Ok(v) if v.is_finite() && v > 0.0 && v <= max => Ok(v),
+        _ => Err(format!(
+            "'{s}' is not a frame rate (a number above 0 and at most {max}, e.g. 24)"
+        )),
+    }
 }
 
 /// A typo such as `-o take.bvh` for the input `take.bvh` would replace the

@@ -39,6 +39,10 @@ pub enum Command {
         /// Output file; the format follows the extension.
         #[arg(short, long)]
         output: PathBuf,
+        /// Export at this frame rate (the motion is resampled); default:
+        /// the take's.
+        #[arg(long, value_parser = export::parse_fps, allow_negative_numbers = true)]
+        fps: Option<f32>,
         /// Print one line: frames, seconds, peak memory.
         #[arg(long)]
         stats: bool,
@@ -85,6 +89,10 @@ pub enum Command {
         /// Export the raw network output, without the foot-lock clean-up.
         #[arg(long)]
         raw: bool,
+        /// Export at this frame rate (the motion is resampled); default:
+        /// the session's.
+        #[arg(long, value_parser = export::parse_fps, allow_negative_numbers = true)]
+        fps: Option<f32>,
         /// For a folder of sessions: the format of the outputs.
         #[arg(long, value_enum)]
         format: Option<export::Format>,
@@ -139,6 +147,10 @@ pub enum Command {
         supersample: u32,
         #[arg(long)]
         model: Option<PathBuf>,
+        /// Frames per second of the image sequence (the motion is
+        /// resampled; --range counts these frames); default: the take's.
+        #[arg(long, value_parser = export::parse_fps, allow_negative_numbers = true)]
+        fps: Option<f32>,
     },
     /// Writes a procedural finger-walk session.
     Generate {
@@ -214,8 +226,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Convert {
             input,
             output,
+            fps,
             stats,
-        }) => convert::run(&input, &output, stats),
+        }) => convert::run(&input, &output, fps, stats),
         Some(Command::PlotContacts { input, output }) => plot_contacts::run(&input, &output),
         Some(Command::Dataset {
             bvh,
@@ -229,6 +242,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             model,
             stats,
             raw,
+            fps,
             format,
             jobs,
         }) => synth::run(synth::Args {
@@ -237,6 +251,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             model: model.as_deref(),
             stats,
             raw,
+            fps,
             format,
             jobs,
         }),
@@ -265,6 +280,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             no_path,
             supersample,
             model,
+            fps,
         }) => render::run(render::Args {
             input: &input,
             output: &output,
@@ -280,6 +296,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             },
             range: range.as_deref(),
             model: model.as_deref(),
+            fps,
         }),
         Some(Command::Generate {
             output,

@@ -8,6 +8,7 @@ use std::time::Instant;
 
 use anyhow::{Context as _, bail};
 use fingerwalk_core::Motion;
+use fingerwalk_core::resample;
 use fingerwalk_core::session::Session;
 use fingerwalk_core::synth::{self, SynthOptions};
 use fingerwalk_exporters::render::{self, Background, CameraPreset, RenderOptions, Scene};
@@ -20,6 +21,8 @@ pub struct Args<'a> {
     pub options: RenderOptions,
     pub range: Option<&'a str>,
     pub model: Option<&'a Path>,
+    /// Frame rate of the frames (the motion resampled); None: the take's.
+    pub fps: Option<f32>,
 }
 
 /// Parses `--camera`.
@@ -108,6 +111,16 @@ pub fn run(a: Args<'_>) -> anyhow::Result<()> {
     if motion.frame_count() == 0 {
         bail!("{}: the take has no frames", a.input.display());
     }
+    // Frames at another rate: the motion and its contacts resampled, the
+    // range counted in the new frames.
+    let (motion, contacts) = match a.fps {
+        Some(fps) if fps != motion.fps() => {
+            let flags =
+                contacts.map(|c| c.map(|f| resample::resample_flags(&f, motion.fps(), fps)));
+            (resample::resample(&motion, fps)?, flags)
+        }
+        _ => (motion, contacts),
+    };
     let (first, last) = match a.range {
         Some(r) => parse_range(r, motion.frame_count())?,
         None => (0, motion.frame_count() - 1),

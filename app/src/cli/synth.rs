@@ -28,6 +28,8 @@ pub struct Args<'a> {
     pub model: Option<&'a Path>,
     pub stats: bool,
     pub raw: bool,
+    /// Export frame rate (resampled); None: the session's.
+    pub fps: Option<f32>,
     /// Batch mode: the format of every output (default .glb).
     pub format: Option<export::Format>,
     /// Batch mode: worker threads (default: every core).
@@ -52,7 +54,7 @@ pub fn run(a: Args<'_>) -> anyhow::Result<()> {
     let result = synth::synthesize(&mut model, &session, SynthOptions { foot_lock: !a.raw })
         .map_err(|e| anyhow::anyhow!("{}: {e}", a.session.display()))?;
     let motion = if a.raw { &result.raw } else { &result.cleaned };
-    export::write_motion(motion, a.output)?;
+    export::write_motion(motion, a.output, a.fps)?;
     let frames = motion.frame_count();
     if a.stats {
         let secs = result.total_time.as_secs_f64();
@@ -64,7 +66,14 @@ pub fn run(a: Args<'_>) -> anyhow::Result<()> {
             peak_memory::describe()
         );
     }
-    eprintln!("wrote {} ({frames} frames)", a.output.display());
+    match a.fps {
+        Some(fps) => eprintln!(
+            "wrote {} ({} frames at {fps} fps)",
+            a.output.display(),
+            fingerwalk_core::resample::frame_count(frames, motion.fps(), fps)
+        ),
+        None => eprintln!("wrote {} ({frames} frames)", a.output.display()),
+    }
     Ok(())
 }
 
@@ -100,12 +109,18 @@ fn output_for(session: &Path, out_dir: &Path, format: export::Format) -> PathBuf
 }
 
 /// One take of a batch: read, synthesize, write. Errors name the session.
-fn synth_one(model: &mut Model, session: &Path, output: &Path, raw: bool) -> anyhow::Result<usize> {
+fn synth_one(
+    model: &mut Model,
+    session: &Path,
+    output: &Path,
+    raw: bool,
+    fps: Option<f32>,
+) -> anyhow::Result<usize> {
     let s = Session::load(session)?;
     let result = synth::synthesize(model, &s, SynthOptions { foot_lock: !raw })
         .map_err(|e| anyhow::anyhow!("{}: {e}", session.display()))?;
     let motion = if raw { &result.raw } else { &result.cleaned };
-    export::write_motion(motion, output)?;
+    export::write_motion(motion, output, fps)?;
     Ok(motion.frame_count())
 }
 
@@ -164,7 +179,7 @@ fn run_batch(a: &Args<'_>) -> anyhow::Result<()> {
                         // A panic (a bug) in one take must not take the
                         // others down: it is reported like any failure.
                         let result = std::panic::catch_unwind(AssertUnwindSafe(|| {
-                            synth_one(&mut model, session, &output, a.raw)
+                            synth_one(&mut model, session, &output, a.raw, a.fps)
                         }));
                         let result = match result {
                             Ok(r) => r.map_err(|e| one_line(&e)),
