@@ -295,7 +295,15 @@ fn session_commands_reject_bad_sessions_by_name() {
     let text = std::fs::read_to_string(workspace_root().join("samples/walk.fwalk.json")).unwrap();
     let mut bad: Vec<(&str, PathBuf, &str)> = bad_files(&inputs, ".fwalk.json")
         .into_iter()
-        .map(|(l, p)| (l, p, ""))
+        .map(|(l, p)| {
+            // Binary files are named for what they are not.
+            let needle = if matches!(l, "png" | "random") {
+                "not a session file"
+            } else {
+                ""
+            };
+            (l, p, needle)
+        })
         .collect();
     let mut variant = |label: &'static str, name: &str, body: String, needle: &'static str| {
         assert_ne!(body, text, "{label}: the edit applied");

@@ -51,7 +51,16 @@ struct Header {
 impl Session {
     /// Reads and validates a session file.
     pub fn load(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        // A binary file (a BVH export, an image) given as a session: say
+        // what it is not, rather than the I/O layer's "invalid UTF-8".
+        let text = String::from_utf8(bytes).map_err(|e| Error::SessionFormat {
+            path: path.to_path_buf(),
+            message: format!(
+                "not a session file: not UTF-8 text (byte {} is invalid); sessions are .fwalk.json files",
+                e.utf8_error().valid_up_to()
+            ),
+        })?;
         Self::from_json_str(&text, path)
     }
 
