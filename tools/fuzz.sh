@@ -106,7 +106,7 @@ for t in "${targets[@]}"; do
         -max_len="$(max_len "$t")" -print_final_stats=1) >"$logs/$t.log" 2>&1 || status=$?
     {
         echo "== $t (exit $status, ${seconds}s)"
-        grep -E '^#[0-9]+ +DONE|^Done [0-9]+ runs|^stat::(number_of_executed_units|average_exec_per_sec|peak_rss_mb)' "$logs/$t.log" || true
+        grep -E '^#[0-9]+[[:space:]]+DONE|^Done [0-9]+ runs|^stat::(number_of_executed_units|average_exec_per_sec|peak_rss_mb)' "$logs/$t.log" || true
         grep -E '^(SUMMARY|==[0-9]+== ERROR)|panicked at|^artifact_prefix|Test unit written' "$logs/$t.log" || true
     } >>"$logs/summary.txt"
 done

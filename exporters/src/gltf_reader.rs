@@ -30,6 +30,7 @@ pub fn read_file(path: &Path) -> Result<Motion> {
 /// are resolved from (a GLB with an embedded BIN chunk reads no file). Split
 /// from [`read_file`] so the reader can be fuzzed and tested from memory.
 pub fn read_slice(bytes: &[u8], path: &Path) -> Result<Motion> {
+    check_glb_header(bytes).map_err(|m| bad(path, m))?;
     let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| bad(path, e.to_string()))?;
     let mut buffers = Vec::new();
     for buffer in gltf.buffers() {
@@ -53,6 +54,25 @@ pub fn read_slice(bytes: &[u8], path: &Path) -> Result<Motion> {
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
     from_document(&gltf.document, &buffers, &name).map_err(|m| bad(path, m))
+}
+
+/// The GLB header's total length must cover the 12-byte header itself: the
+/// `gltf` crate subtracts 12 from it unchecked (a panic in debug builds, found
+/// by fuzzing). Anything else about the header is left to the crate.
+fn check_glb_header(bytes: &[u8]) -> Result<(), String> {
+    if !bytes.starts_with(b"glTF") {
+        return Ok(());
+    }
+    let Some(&[a, b, c, d]) = bytes.get(8..12) else {
+        return Ok(());
+    };
+    let length = u32::from_le_bytes([a, b, c, d]);
+    if length < 12 {
+        return Err(format!(
+            "the GLB header gives a total length of {length} bytes, less than its own 12"
+        ));
+    }
+    Ok(())
 }
 
 /// Reads an external buffer: `uri` relative to the folder of `path`, at most

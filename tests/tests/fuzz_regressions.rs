@@ -1,9 +1,9 @@
 //! Replays `tests/fuzz-regressions/<target>/*` through the functions the
 //! cargo-fuzz targets in `fuzz/` call (see `tools/fuzz.sh`). Every input must
 //! come back as `Ok` or `Err`, never a panic (a panic fails the test).
-//! Naming: `ok-*` must load, `bad-*` (hand-made broken inputs) must be
-//! refused with a message naming the file; anything else (a crash input the
-//! fuzzer found, kept after the fix) only has to return.
+//! Naming: `ok-*` must load; `bad-*` (broken inputs, hand-made or found by
+//! the fuzzer: `bad-crash-*`) must be refused with a message naming the
+//! file; anything else only has to return.
 
 use std::path::{Path, PathBuf};
 
