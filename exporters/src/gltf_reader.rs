@@ -183,6 +183,7 @@ fn from_document(doc: &gltf::Document, buffers: &[Vec<u8>], name: &str) -> Resul
     let nj = order.len();
 
     let anim = doc.animations().next().ok_or("no animation")?;
+    check_channel_targets(doc, &anim)?;
     let get = |b: gltf::Buffer| buffers.get(b.index()).map(|v| v.as_slice());
     use gltf::accessor::{DataType, Dimensions};
     // Key times: those of the channel with the most keys.
@@ -276,6 +277,29 @@ fn from_document(doc: &gltf::Document, buffers: &[Vec<u8>], name: &str) -> Resul
     }
     let name = anim.name().unwrap_or(name).to_string();
     Motion::new(name, fps, skeleton, translations, rotations).map_err(|e| e.to_string())
+}
+
+/// Checks the target (node index and path) of every channel of `anim`: the
+/// `gltf` validator skips channel targets and the crate unwraps them, so a
+/// bad one would panic (found by fuzzing).
+fn check_channel_targets(doc: &gltf::Document, anim: &gltf::Animation) -> Result<(), String> {
+    use gltf::json::validation::Checked;
+    let root = doc.as_json();
+    let Some(json) = root.animations.get(anim.index()) else {
+        return Ok(());
+    };
+    for (k, ch) in json.channels.iter().enumerate() {
+        let node = ch.target.node.value();
+        if node >= root.nodes.len() {
+            return Err(format!(
+                "animation channel {k} targets node {node}, which does not exist"
+            ));
+        }
+        if matches!(ch.target.path, Checked::Invalid) {
+            return Err(format!("animation channel {k} has an unknown target path"));
+        }
+    }
+    Ok(())
 }
 
 /// The most frames x joints samples read: a few hours of a full body at
