@@ -31,12 +31,18 @@ pub fn read_file(path: &Path) -> Result<Motion> {
 /// from [`read_file`] so the reader can be fuzzed and tested from memory.
 pub fn read_slice(bytes: &[u8], path: &Path) -> Result<Motion> {
     check_glb_header(bytes).map_err(|m| bad(path, m))?;
-    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| bad(path, e.to_string()))?;
+    // Parsed without validation first: the validator itself indexes the
+    // accessors with each mesh's POSITION attribute unchecked (a panic on a
+    // bad index, found by fuzzing), so those are checked before it runs.
+    let gltf::Gltf { document, blob } =
+        gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| bad(path, e.to_string()))?;
+    check_position_accessors(document.as_json()).map_err(|m| bad(path, m))?;
+    let document =
+        gltf::Document::from_json(document.into_json()).map_err(|e| bad(path, e.to_string()))?;
     let mut buffers = Vec::new();
-    for buffer in gltf.buffers() {
+    for buffer in document.buffers() {
         let data = match buffer.source() {
-            gltf::buffer::Source::Bin => gltf
-                .blob
+            gltf::buffer::Source::Bin => blob
                 .clone()
                 .ok_or_else(|| bad(path, "the GLB has no BIN chunk"))?,
             gltf::buffer::Source::Uri(uri) => read_external(path, uri, buffer.length())?,
@@ -53,7 +59,7 @@ pub fn read_slice(bytes: &[u8], path: &Path) -> Result<Motion> {
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
-    from_document(&gltf.document, &buffers, &name).map_err(|m| bad(path, m))
+    from_document(&document, &buffers, &name).map_err(|m| bad(path, m))
 }
 
 /// The GLB header's total length must cover the 12-byte header itself: the
@@ -71,6 +77,28 @@ fn check_glb_header(bytes: &[u8]) -> Result<(), String> {
         return Err(format!(
             "the GLB header gives a total length of {length} bytes, less than its own 12"
         ));
+    }
+    Ok(())
+}
+
+/// Every mesh primitive's POSITION accessor index is in range (what the
+/// `gltf` validator assumes when it looks up that accessor's bounds).
+fn check_position_accessors(root: &gltf::json::Root) -> Result<(), String> {
+    use gltf::json::mesh::Semantic;
+    use gltf::json::validation::Checked;
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            if let Some(index) = primitive
+                .attributes
+                .get(&Checked::Valid(Semantic::Positions))
+                && index.value() >= root.accessors.len()
+            {
+                return Err(format!(
+                    "mesh {m} primitive {p}: POSITION names accessor {}, which does not exist",
+                    index.value()
+                ));
+            }
+        }
     }
     Ok(())
 }
