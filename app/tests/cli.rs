@@ -6,21 +6,12 @@
 #![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use fingerwalk_tests::{dataset_train_dir, scratch_dir, walking_bvh, workspace_root};
 
-fn fw(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fingerwalk"))
-        .args(args)
-        .current_dir(workspace_root())
-        .output()
-        .expect("run fingerwalk")
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
+mod common;
+use common::{fw, s};
 
 /// Exit status 1 with one line on stderr that contains `needle`.
 fn assert_user_error(o: &Output, needle: &str) {

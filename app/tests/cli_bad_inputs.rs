@@ -8,22 +8,13 @@
 #![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 use std::time::Instant;
 
 use fingerwalk_tests::{scratch_dir, walking_bvh, workspace_root};
 
-fn fw(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fingerwalk"))
-        .args(args)
-        .current_dir(workspace_root())
-        .output()
-        .expect("run fingerwalk")
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
+mod common;
+use common::{fw, s};
 
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()

@@ -6,25 +6,14 @@
 #![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::Stdio;
 use std::time::Instant;
 
 use fingerwalk_core::generator::{self, Gait, GeneratorParams};
-use fingerwalk_tests::{scratch_dir, walking_bvh, workspace_root};
+use fingerwalk_tests::{scratch_dir, walking_bvh};
 
-fn fw_cmd(args: &[&str]) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_fingerwalk"));
-    c.args(args).current_dir(workspace_root());
-    c
-}
-
-fn fw(args: &[&str]) -> Output {
-    fw_cmd(args).output().expect("run fingerwalk")
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
+mod common;
+use common::{fw, fw_cmd, s};
 
 /// 50 different takes: walks and runs, turning or not, 1.5 to 3 s, styles.
 fn procedural_sessions(dir: &Path, n: usize) -> Vec<(String, usize)> {
