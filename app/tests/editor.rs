@@ -8,6 +8,7 @@ use egui::{Event, Key, Modifiers, Pos2, TouchDeviceId, TouchId, TouchPhase, Vec2
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use fingerwalk::editor::pad::PadGeometry;
+use fingerwalk::editor::timeline::TimelineLayout;
 use fingerwalk::editor::{EditorApp, Launch};
 use fingerwalk_core::generator::{GeneratorParams, generate};
 use fingerwalk_core::session::{Foot, Session};
@@ -37,6 +38,19 @@ fn step_until(h: &mut Harness<'_, EditorApp>, what: &str, done: impl Fn(&EditorA
         h.step();
         std::thread::sleep(Duration::from_millis(20));
     }
+}
+
+/// A few frames so that every panel has drawn, then where the timeline put
+/// its tracks.
+fn drawn_timeline(h: &mut Harness<'_, EditorApp>) -> TimelineLayout {
+    for _ in 0..4 {
+        h.step();
+    }
+    h.state()
+        .rt
+        .timeline
+        .layout
+        .expect("the timeline was drawn")
 }
 
 fn walk(seconds: f32) -> Session {
@@ -143,15 +157,7 @@ fn recording_touches_makes_contacts_and_steering() {
 fn dragging_a_contact_moves_it_and_undo_restores_it() {
     let session = walk(4.0);
     let mut h = harness(Some(session));
-    for _ in 0..4 {
-        h.step();
-    }
-    let layout = h
-        .state()
-        .rt
-        .timeline
-        .layout
-        .expect("the timeline was drawn");
+    let layout = drawn_timeline(&mut h);
     let original = h.state().session().contacts(Foot::Left)[1].clone();
     let bar = layout.contact_rect(Foot::Left, original.start_secs, original.end_secs);
     let from = bar.center();
@@ -236,15 +242,7 @@ fn the_export_button_writes_a_glb_that_loads() {
 #[test]
 fn dragging_the_selected_footprint_on_the_pad_moves_it() {
     let mut h = harness(Some(walk(3.0)));
-    for _ in 0..4 {
-        h.step();
-    }
-    let layout = h
-        .state()
-        .rt
-        .timeline
-        .layout
-        .expect("the timeline was drawn");
+    let layout = drawn_timeline(&mut h);
     let c = h.state().session().contacts(Foot::Right)[0].clone();
     // Select it on the timeline.
     let bar = layout

@@ -111,6 +111,11 @@ fn small_json_with(from: &str, to: &str) -> String {
 
 // ---------------------------------------------------------------- JSON
 
+/// The edit was refused for overlapping contact `other`.
+fn overlaps(err: &EditRefused, other: ContactId) -> bool {
+    matches!(err, EditRefused::Overlap { other: o, .. } if *o == other)
+}
+
 #[test]
 fn json_round_trips_exactly_through_a_file() {
     let dir = temp_dir("roundtrip");
@@ -673,16 +678,7 @@ fn move_contact() {
             delta_secs: -1.6,
         },
     );
-    assert!(
-        matches!(
-            err,
-            EditRefused::Overlap {
-                other: ContactId(1),
-                ..
-            }
-        ),
-        "{err}"
-    );
+    assert!(overlaps(&err, ContactId(1)), "{err}");
     // Past the end of the take.
     let err = refused(
         &mut ed,
@@ -801,16 +797,7 @@ fn resize_contact() {
             time_secs: 1.0,
         },
     );
-    assert!(
-        matches!(
-            err,
-            EditRefused::Overlap {
-                other: ContactId(1),
-                ..
-            }
-        ),
-        "{err}"
-    );
+    assert!(overlaps(&err, ContactId(1)), "{err}");
     let err = refused(
         &mut ed,
         Edit::ResizeContact {

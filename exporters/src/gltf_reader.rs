@@ -22,7 +22,27 @@ pub fn read_file(path: &Path) -> Result<Motion> {
         path: path.to_path_buf(),
         source,
     })?;
+    let named_glb = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("glb"));
+    if named_glb {
+        check_glb_magic(&bytes).map_err(|m| bad(path, m))?;
+    }
     read_slice(&bytes, path)
+}
+
+/// A `.glb` that does not start with the `glTF` magic is not a binary glTF
+/// at all (a PNG renamed, a truncated download): say so, rather than let
+/// the parser fall back to JSON and report "expected value at line 1".
+/// Only for files named `.glb`: [`read_slice`] takes either kind.
+fn check_glb_magic(bytes: &[u8]) -> std::result::Result<(), &'static str> {
+    match bytes.get(..4) {
+        None => Err("not a binary glTF file (shorter than its header)"),
+        Some(magic) if magic != b"glTF" => {
+            Err("not a binary glTF file (it does not start with \"glTF\")")
+        }
+        Some(_) => Ok(()),
+    }
 }
 
 /// Reads the bytes of a `.glb` or `.gltf` as a motion. `path` names the file

@@ -19,7 +19,7 @@ pub fn run(input: &Path, output: &Path, fps: Option<f32>, stats: bool) -> anyhow
             input.display()
         );
     }
-    export::write_motion(&motion, output, fps)?;
+    let written = export::write_motion(&motion, output, fps)?;
     if stats {
         println!(
             "frames {}  seconds {:.3}  {}",
@@ -28,11 +28,10 @@ pub fn run(input: &Path, output: &Path, fps: Option<f32>, stats: bool) -> anyhow
             peak_memory::describe()
         );
     }
-    let fps = fps.unwrap_or(motion.fps());
     eprintln!(
-        "wrote {} ({} frames at {fps} fps, {} joints, {:.2} s)",
+        "wrote {} ({written} frames at {} fps, {} joints, {:.2} s)",
         output.display(),
-        fingerwalk_core::resample::frame_count(motion.frame_count(), motion.fps(), fps),
+        fps.unwrap_or(motion.fps()),
         motion.skeleton().len(),
         motion.duration_secs()
     );

@@ -22,26 +22,31 @@ impl Format {
         }
     }
 
+    /// The format a file name's extension says (any case), if any.
+    pub fn from_extension(path: &Path) -> Option<Self> {
+        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+        match ext.as_str() {
+            "glb" => Some(Self::Glb),
+            "gltf" => Some(Self::Gltf),
+            "bvh" => Some(Self::Bvh),
+            _ => None,
+        }
+    }
+
+    /// The format of an output file, or an error naming it.
     pub fn from_path(path: &Path) -> anyhow::Result<Self> {
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase);
-        match ext.as_deref() {
-            Some("glb") => Ok(Self::Glb),
-            Some("gltf") => Ok(Self::Gltf),
-            Some("bvh") => Ok(Self::Bvh),
-            _ => anyhow::bail!(
+        Self::from_extension(path).ok_or_else(|| {
+            anyhow::anyhow!(
                 "{}: unknown output format (expected .glb, .gltf or .bvh)",
                 path.display()
-            ),
-        }
+            )
+        })
     }
 }
 
 /// Writes `motion` to `path` (atomically: no partial file on failure),
-/// resampled to `fps` when given (`--fps`).
-pub fn write_motion(motion: &Motion, path: &Path, fps: Option<f32>) -> anyhow::Result<()> {
+/// resampled to `fps` when given (`--fps`). Returns the frames written.
+pub fn write_motion(motion: &Motion, path: &Path, fps: Option<f32>) -> anyhow::Result<usize> {
     let format = Format::from_path(path)?;
     if motion.frame_count() == 0 {
         anyhow::bail!("clip '{}' has no frames: nothing to export", motion.name());
@@ -58,7 +63,7 @@ pub fn write_motion(motion: &Motion, path: &Path, fps: Option<f32>) -> anyhow::R
         Format::Glb | Format::Gltf => fingerwalk_exporters::gltf_writer::write_file(motion, path)?,
         Format::Bvh => fingerwalk_core::bvh::write_file(motion, path)?,
     }
-    Ok(())
+    Ok(motion.frame_count())
 }
 
 /// Parses `--fps`: a frame rate above 0 and at most

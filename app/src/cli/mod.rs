@@ -12,6 +12,7 @@ mod plot_contacts;
 mod render;
 mod session_from_bvh;
 mod synth;
+mod work_queue;
 
 use std::path::PathBuf;
 

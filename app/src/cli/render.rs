@@ -13,7 +13,7 @@ use fingerwalk_core::session::Session;
 use fingerwalk_core::synth::{self, SynthOptions};
 use fingerwalk_exporters::render::{self, Background, CameraPreset, RenderOptions, Scene};
 
-use super::model_arg;
+use super::{model_arg, work_queue};
 
 pub struct Args<'a> {
     pub input: &'a Path,
@@ -135,41 +135,29 @@ pub fn run(a: Args<'_>) -> anyhow::Result<()> {
     let name = motion.name().to_string();
     let total = last - first + 1;
     let done = AtomicUsize::new(0);
-    let next = AtomicUsize::new(first);
     let start = Instant::now();
-    let threads = std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .min(total);
-    std::thread::scope(|s| -> anyhow::Result<()> {
-        let workers: Vec<_> = (0..threads)
-            .map(|_| {
-                s.spawn(|| -> anyhow::Result<()> {
-                    loop {
-                        let f = next.fetch_add(1, Ordering::Relaxed);
-                        if f > last {
-                            return Ok(());
-                        }
-                        let (w, h, px) = render::render_frame(&scene, &motion, f, &a.options)?;
-                        let png = render::encode_png(w, h, &px)?;
-                        let path = render::frame_path(a.output, &name, f);
-                        fingerwalk_core::atomic::write(&path, &png)?;
-                        let d = done.fetch_add(1, Ordering::Relaxed) + 1;
-                        if d == total || d.is_multiple_of(50) {
-                            eprintln!(
-                                "render: {d}/{total} frames ({:.1} s)",
-                                start.elapsed().as_secs_f32()
-                            );
-                        }
-                    }
-                })
-            })
-            .collect();
-        for w in workers {
-            w.join()
-                .map_err(|_| anyhow::anyhow!("a render thread panicked"))??;
-        }
-        Ok(())
-    })?;
+    let threads = work_queue::threads_for(total, None);
+    work_queue::run(
+        total,
+        threads,
+        "render",
+        || Ok(()),
+        |_, i| {
+            let f = first + i;
+            let (w, h, px) = render::render_frame(&scene, &motion, f, &a.options)?;
+            let png = render::encode_png(w, h, &px)?;
+            let path = render::frame_path(a.output, &name, f);
+            fingerwalk_core::atomic::write(&path, &png)?;
+            let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+            if d == total || d.is_multiple_of(50) {
+                eprintln!(
+                    "render: {d}/{total} frames ({:.1} s)",
+                    start.elapsed().as_secs_f32()
+                );
+            }
+            Ok(())
+        },
+    )?;
     let secs = start.elapsed().as_secs_f64();
     eprintln!(
         "wrote {total} frames {}x{} to {} in {secs:.2} s ({:.1} frames/s, {threads} threads)",

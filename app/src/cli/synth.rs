@@ -20,7 +20,7 @@ use anyhow::{Context as _, bail};
 use fingerwalk_core::session::{FILE_EXTENSION, Session};
 use fingerwalk_core::synth::{self, Model, SynthOptions};
 
-use super::{export, model_arg, one_line, peak_memory};
+use super::{export, model_arg, one_line, peak_memory, work_queue};
 
 pub struct Args<'a> {
     pub session: &'a Path,
@@ -54,7 +54,7 @@ pub fn run(a: Args<'_>) -> anyhow::Result<()> {
     let result = synth::synthesize(&mut model, &session, SynthOptions { foot_lock: !a.raw })
         .map_err(|e| anyhow::anyhow!("{}: {e}", a.session.display()))?;
     let motion = if a.raw { &result.raw } else { &result.cleaned };
-    export::write_motion(motion, a.output, a.fps)?;
+    let written = export::write_motion(motion, a.output, a.fps)?;
     let frames = motion.frame_count();
     if a.stats {
         let secs = result.total_time.as_secs_f64();
@@ -68,11 +68,10 @@ pub fn run(a: Args<'_>) -> anyhow::Result<()> {
     }
     match a.fps {
         Some(fps) => eprintln!(
-            "wrote {} ({} frames at {fps} fps)",
-            a.output.display(),
-            fingerwalk_core::resample::frame_count(frames, motion.fps(), fps)
+            "wrote {} ({written} frames at {fps} fps)",
+            a.output.display()
         ),
-        None => eprintln!("wrote {} ({frames} frames)", a.output.display()),
+        None => eprintln!("wrote {} ({written} frames)", a.output.display()),
     }
     Ok(())
 }
@@ -121,6 +120,7 @@ fn synth_one(
         .map_err(|e| anyhow::anyhow!("{}: {e}", session.display()))?;
     let motion = if raw { &result.raw } else { &result.cleaned };
     export::write_motion(motion, output, fps)?;
+    // The frames synthesized (the batch's frames/s), whatever the export rate.
     Ok(motion.frame_count())
 }
 
@@ -145,68 +145,50 @@ fn run_batch(a: &Args<'_>) -> anyhow::Result<()> {
     std::fs::create_dir_all(a.output)
         .with_context(|| format!("{}: cannot create the output folder", a.output.display()))?;
     let total = files.len();
-    let threads = a
-        .jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .min(total);
+    let threads = work_queue::threads_for(total, a.jobs);
     // Load one model first: a bad --model is one error, not one per thread.
     let first_model = model_arg::load(a.model)?;
     let first_model = Mutex::new(Some(first_model));
-    let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
     let outcomes: Mutex<Vec<Option<Outcome>>> = Mutex::new((0..total).map(|_| None).collect());
     let start = Instant::now();
-    std::thread::scope(|s| -> anyhow::Result<()> {
-        let workers: Vec<_> = (0..threads)
-            .map(|_| {
-                s.spawn(|| -> anyhow::Result<()> {
-                    let taken = first_model.lock().ok().and_then(|mut m| m.take());
-                    let mut model = match taken {
-                        Some(m) => m,
-                        None => model_arg::load(a.model)?,
-                    };
-                    loop {
-                        let i = next.fetch_add(1, Ordering::Relaxed);
-                        if i >= total {
-                            return Ok(());
-                        }
-                        let session = &files[i];
-                        let name = session
-                            .file_name()
-                            .map(|n| n.to_string_lossy().into_owned())
-                            .unwrap_or_default();
-                        let output = output_for(session, a.output, format);
-                        // A panic (a bug) in one take must not take the
-                        // others down: it is reported like any failure.
-                        let result = std::panic::catch_unwind(AssertUnwindSafe(|| {
-                            synth_one(&mut model, session, &output, a.raw, a.fps)
-                        }));
-                        let result = match result {
-                            Ok(r) => r.map_err(|e| one_line(&e)),
-                            Err(_) => {
-                                // The model may be mid-step: start afresh.
-                                model = model_arg::load(a.model)?;
-                                Err(format!("{}: synthesis panicked (a bug)", session.display()))
-                            }
-                        };
-                        let d = done.fetch_add(1, Ordering::Relaxed) + 1;
-                        match &result {
-                            Ok(frames) => eprintln!(
-                                "synth: [{d}/{total}] {name}: {frames} frames ({:.1} s)",
-                                start.elapsed().as_secs_f32()
-                            ),
-                            Err(e) => eprintln!("synth: [{d}/{total}] {name}: FAILED: {e}"),
-                        }
-                        if let Ok(mut o) = outcomes.lock() {
-                            o[i] = Some(Outcome { name, result });
-                        }
-                    }
-                })
-            })
-            .collect();
-        for w in workers {
-            w.join()
-                .map_err(|_| anyhow::anyhow!("a synthesis thread panicked"))??;
+    let take_or_load = || {
+        let taken = first_model.lock().ok().and_then(|mut m| m.take());
+        match taken {
+            Some(m) => Ok(m),
+            None => model_arg::load(a.model),
+        }
+    };
+    work_queue::run(total, threads, "synthesis", take_or_load, |model, i| {
+        let session = &files[i];
+        let name = session
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let output = output_for(session, a.output, format);
+        // A panic (a bug) in one take must not take the others down: it is
+        // reported like any failure.
+        let result = std::panic::catch_unwind(AssertUnwindSafe(|| {
+            synth_one(model, session, &output, a.raw, a.fps)
+        }));
+        let result = match result {
+            Ok(r) => r.map_err(|e| one_line(&e)),
+            Err(_) => {
+                // The model may be mid-step: start afresh.
+                *model = model_arg::load(a.model)?;
+                Err(format!("{}: synthesis panicked (a bug)", session.display()))
+            }
+        };
+        let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+        match &result {
+            Ok(frames) => eprintln!(
+                "synth: [{d}/{total}] {name}: {frames} frames ({:.1} s)",
+                start.elapsed().as_secs_f32()
+            ),
+            Err(e) => eprintln!("synth: [{d}/{total}] {name}: FAILED: {e}"),
+        }
+        if let Ok(mut o) = outcomes.lock() {
+            o[i] = Some(Outcome { name, result });
         }
         Ok(())
     })?;

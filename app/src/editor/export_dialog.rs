@@ -255,26 +255,29 @@ pub fn run_export(
     let frames = m.frame_count();
     let fps_label = format!("{} fps", fps_text(fps));
     match s.format {
-        ExportFormat::Glb | ExportFormat::Gltf => {
+        ExportFormat::Glb | ExportFormat::Gltf | ExportFormat::Bvh => {
             let path = with_extension(&path, s.format);
-            fingerwalk_exporters::gltf_writer::write_file(&m, &path)
-                .with_context(|| format!("{}: export failed", path.display()))?;
+            let gltf = s.format != ExportFormat::Bvh;
+            if gltf {
+                fingerwalk_exporters::gltf_writer::write_file(&m, &path)
+                    .map_err(anyhow::Error::from)
+            } else {
+                fingerwalk_core::bvh::write_file(&m, &path).map_err(anyhow::Error::from)
+            }
+            .with_context(|| format!("{}: export failed", path.display()))?;
             done.store(1, Ordering::Relaxed);
             // glTF keys are in seconds: Blender places them by its scene
             // frame rate, which its importer leaves as it is.
+            let hint = if gltf {
+                format!(
+                    "; set Blender's frame rate to {} before importing",
+                    fps_text(fps)
+                )
+            } else {
+                String::new()
+            };
             Ok(format!(
-                "wrote {} ({frames} frames, {fps_label}; set Blender's frame rate to {} before importing)",
-                path.display(),
-                fps_text(fps)
-            ))
-        }
-        ExportFormat::Bvh => {
-            let path = with_extension(&path, s.format);
-            fingerwalk_core::bvh::write_file(&m, &path)
-                .with_context(|| format!("{}: export failed", path.display()))?;
-            done.store(1, Ordering::Relaxed);
-            Ok(format!(
-                "wrote {} ({frames} frames, {fps_label})",
+                "wrote {} ({frames} frames, {fps_label}{hint})",
                 path.display()
             ))
         }

@@ -69,31 +69,8 @@ impl Target {
 
     /// Draws one triangle (either winding) with depth test.
     pub fn triangle(&mut self, v: [ScreenVertex; 3]) {
-        let (w, h) = (self.width as f32, self.height as f32);
-        let min_x = v
-            .iter()
-            .map(|p| p.x)
-            .fold(f32::INFINITY, f32::min)
-            .floor()
-            .max(0.0);
-        let max_x = v
-            .iter()
-            .map(|p| p.x)
-            .fold(f32::NEG_INFINITY, f32::max)
-            .ceil()
-            .min(w);
-        let min_y = v
-            .iter()
-            .map(|p| p.y)
-            .fold(f32::INFINITY, f32::min)
-            .floor()
-            .max(0.0);
-        let max_y = v
-            .iter()
-            .map(|p| p.y)
-            .fold(f32::NEG_INFINITY, f32::max)
-            .ceil()
-            .min(h);
+        let (min_x, max_x) = pixel_span(v.map(|p| p.x), self.width);
+        let (min_y, max_y) = pixel_span(v.map(|p| p.y), self.height);
         if min_x >= max_x || min_y >= max_y {
             return;
         }
@@ -197,13 +174,10 @@ impl Target {
         // Angular size of one output pixel, for the grid's anti-aliasing.
         let pixel_angle = 2.0 * tan_x / w.max(1) as f32;
         let lut = srgb_lut();
-        // The mask keeps the index provably in range (it already is).
-        let to8 = |v: f32| lut[((v.clamp(0.0, 1.0) * 4095.0 + 0.5) as usize) & 4095];
-        let alpha8 = |a: f32| (a * 255.0 + 0.5).clamp(0.0, 255.0) as u8;
         let sky_px = [
-            to8(look.sky[0]),
-            to8(look.sky[1]),
-            to8(look.sky[2]),
+            to8(lut, look.sky[0]),
+            to8(lut, look.sky[1]),
+            to8(lut, look.sky[2]),
             alpha8(look.sky[3]),
         ];
         let ds = 2.0 / w as f32 * tan_x;
@@ -228,20 +202,20 @@ impl Target {
                     for (ch, gc) in g.iter_mut().enumerate() {
                         gc.fill(look.sky[ch]);
                     }
-                    self.resolve_samples(x0, y, &g, block_px, &to8, &alpha8, n);
+                    self.resolve_samples(x0, y, &g, block_px, n);
                     continue;
                 };
                 let s0 = (x0 as f32 + 0.5) * ds - tan_x;
                 ground.shade_block(look, s0, ds, shadow_at, &mut g);
                 if dirty {
-                    self.resolve_samples(x0, y, &g, block_px, &to8, &alpha8, n);
+                    self.resolve_samples(x0, y, &g, block_px, n);
                     continue;
                 }
                 for (i, px) in block_px.chunks_exact_mut(4).enumerate() {
                     // A transparent floor has no colour (premultiplied).
                     let on = if g[3][i] > 0.0 { 1.0 } else { 0.0 };
                     for k in 0..3 {
-                        px[k] = to8(g[k][i] * on);
+                        px[k] = to8(lut, g[k][i] * on);
                     }
                     px[3] = alpha8(g[3][i]);
                 }
@@ -252,7 +226,6 @@ impl Target {
 
     /// Resolves the output pixels of one block row from the samples, with
     /// the ground colours `g` (channel, pixel) behind uncovered samples.
-    #[allow(clippy::too_many_arguments)]
     #[inline]
     fn resolve_samples(
         &self,
@@ -260,10 +233,9 @@ impl Target {
         y: u32,
         g: &[[f32; BLOCK as usize]; 4],
         block_px: &mut [u8],
-        to8: &impl Fn(f32) -> u8,
-        alpha8: &impl Fn(f32) -> u8,
         n: f32,
     ) {
+        let lut = srgb_lut();
         let factor = self.factor;
         for (i, px) in block_px.chunks_exact_mut(4).enumerate() {
             let x = x0 + i as u32;
@@ -291,7 +263,7 @@ impl Target {
             }
             let inv_a = if acc[3] > 0.0 { 1.0 / acc[3] } else { 0.0 };
             for k in 0..3 {
-                px[k] = to8(acc[k] * inv_a);
+                px[k] = to8(lut, acc[k] * inv_a);
             }
             px[3] = alpha8(acc[3] / n);
         }
@@ -389,6 +361,29 @@ impl GroundRow {
             g[3][i] = a * (1.0 - fog) + look.sky[3] * fog;
         }
     }
+}
+
+/// The pixel range `[min, max)` (as whole numbers, clipped to `0..limit`)
+/// that covers the coordinates `v`.
+fn pixel_span(v: [f32; 3], limit: u32) -> (f32, f32) {
+    let lo = v.iter().copied().fold(f32::INFINITY, f32::min);
+    let hi = v.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+    (lo.floor().max(0.0), hi.ceil().min(limit as f32))
+}
+
+/// A linear colour channel as 8-bit sRGB, through [`srgb_lut`] (fetched
+/// once per frame by the caller: the lazy table's check per pixel costs
+/// 8 % of a frame).
+#[inline]
+fn to8(lut: &[u8; 4096], v: f32) -> u8 {
+    // The mask keeps the index provably in range (it already is).
+    lut[((v.clamp(0.0, 1.0) * 4095.0 + 0.5) as usize) & 4095]
+}
+
+/// Alpha (linear, not sRGB) as 8 bits.
+#[inline]
+fn alpha8(a: f32) -> u8 {
+    (a * 255.0 + 0.5).clamp(0.0, 255.0) as u8
 }
 
 /// Linear to 8-bit sRGB through a table (the power function per channel
