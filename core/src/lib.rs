@@ -7,6 +7,7 @@
 pub mod atomic;
 pub mod bvh;
 pub mod compare;
+pub mod cycle;
 mod error;
 pub mod features;
 pub mod generator;
