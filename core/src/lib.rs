@@ -10,6 +10,7 @@ pub mod compare;
 pub mod cycle;
 mod error;
 pub mod features;
+pub mod file_kind;
 pub mod generator;
 pub mod labels;
 pub mod metrics;
@@ -22,8 +23,10 @@ pub mod session;
 pub mod skeleton;
 pub mod synth;
 pub mod transform;
+pub mod work_queue;
 
 pub use error::{Error, Result};
+pub use file_kind::FileKind;
 pub use motion::Motion;
 pub use skeleton::{Joint, Skeleton};
 pub use transform::Rigid;

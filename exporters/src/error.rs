@@ -1,20 +1,54 @@
 use std::path::PathBuf;
 
-/// Every error of the exporters crate.
+/// Every error of the exporters crate. Messages name the file or folder.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
+    /// A file could not be read or written.
     #[error("{}: {source}", path.display())]
     Io {
         path: PathBuf,
         #[source]
         source: std::io::Error,
     },
+    /// The output folder of PNG frames cannot be made or written into.
+    #[error("{}: cannot write frames into this folder: {source}", path.display())]
+    Folder {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// An output whose name says no format fingerwalk writes.
     #[error("{}: unknown output format (expected .glb, .gltf or .bvh)", path.display())]
     UnknownFormat { path: PathBuf },
+    /// A glTF file that cannot be read back as a motion.
     #[error("{}: {message}", path.display())]
     Read { path: PathBuf, message: String },
+    /// A clip without frames: nothing to export.
     #[error("clip '{0}' has no frames: nothing to export")]
     EmptyClip(String),
+    /// A frame range (numbered from 1) outside the take.
+    #[error("the frame range {first}..{last} is empty (the take has frames 1..{frames})")]
+    FrameRange {
+        first: usize,
+        last: usize,
+        frames: usize,
+    },
+    /// The raw motion was asked of a take that has none (mocap).
+    #[error("the take has no raw motion (it was not synthesized)")]
+    NoRawMotion,
+    /// Render options out of range.
+    #[error(transparent)]
+    Render(#[from] crate::render::RenderError),
+    /// A frame could not be encoded as PNG.
+    #[error("cannot encode a PNG frame: {0}")]
+    Png(#[from] image::ImageError),
+    /// The glTF document could not be serialized.
+    #[error("cannot serialize the glTF document: {0}")]
+    Json(#[from] serde_json::Error),
+    /// A render thread panicked (a bug).
+    #[error(transparent)]
+    Panicked(#[from] fingerwalk_core::work_queue::WorkerPanicked),
+    /// An error of the core crate (BVH writing, resampling, atomic writes).
     #[error(transparent)]
     Core(#[from] fingerwalk_core::Error),
 }

@@ -22,10 +22,7 @@ pub fn read_file(path: &Path) -> Result<Motion> {
         path: path.to_path_buf(),
         source,
     })?;
-    let named_glb = path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("glb"));
-    if named_glb {
+    if fingerwalk_core::FileKind::Glb.matches(path) {
         check_glb_magic(&bytes).map_err(|m| bad(path, m))?;
     }
     read_slice(&bytes, path)

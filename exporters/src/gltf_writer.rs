@@ -14,57 +14,49 @@ use glam::Mat4;
 use gltf_json as json;
 use json::validation::{Checked::Valid, USize64};
 
+use crate::export::Format;
 use crate::{Error, Result, body};
 
-/// The container chosen by the output file's extension.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Container {
-    /// One binary `.glb` file.
-    Glb,
-    /// A `.gltf` JSON file with a `.bin` beside it.
-    Gltf,
-}
-
-impl Container {
-    pub fn from_path(path: &Path) -> Option<Self> {
-        match path.extension()?.to_str()?.to_ascii_lowercase().as_str() {
-            "glb" => Some(Self::Glb),
-            "gltf" => Some(Self::Gltf),
-            _ => None,
-        }
-    }
-}
-
 /// Writes `motion` as `.glb`, or as `.gltf` with a `.bin` beside it, chosen
-/// by the extension of `path`. Atomic; byte-identical for the same input.
+/// by the extension of `path` ([`crate::export::Format::from_path`]).
+/// Atomic; byte-identical for the same input. Exports with options go
+/// through [`crate::export`].
 pub fn write_file(motion: &Motion, path: &Path) -> Result<()> {
-    let container = Container::from_path(path).ok_or_else(|| Error::UnknownFormat {
-        path: path.to_path_buf(),
-    })?;
-    match container {
-        Container::Glb => {
-            let bytes = to_glb(motion)?;
-            atomic::write(path, &bytes)?;
-        }
-        Container::Gltf => {
-            let bin_path = path.with_extension("bin");
-            let bin_name = bin_path
-                .file_name()
-                .map(|n| n.to_string_lossy().into_owned())
-                .unwrap_or_else(|| "buffer.bin".into());
-            let (json, bin) = to_gltf(motion, &bin_name)?;
-            // Both staged before either is renamed: a crash never pairs an
-            // old .gltf with a new .bin of another length.
-            atomic::write_files(&[(&bin_path, &bin), (path, json.as_bytes())])?;
-        }
+    match Format::motion_file_from_path(path)? {
+        Format::Gltf => write_gltf_file(motion, path),
+        Format::Glb => write_glb_file(motion, path),
+        Format::Bvh | Format::Png => Err(Error::UnknownFormat {
+            path: path.to_path_buf(),
+        }),
     }
+}
+
+/// Writes `motion` as one binary `.glb` at `path`, atomically.
+pub fn write_glb_file(motion: &Motion, path: &Path) -> Result<()> {
+    let bytes = to_glb(motion)?;
+    atomic::write(path, &bytes)?;
+    Ok(())
+}
+
+/// Writes `motion` as a `.gltf` at `path` with its buffer in a `.bin`
+/// beside it (same stem), atomically.
+pub fn write_gltf_file(motion: &Motion, path: &Path) -> Result<()> {
+    let bin_path = path.with_extension("bin");
+    let bin_name = bin_path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "buffer.bin".into());
+    let (json, bin) = to_gltf(motion, &bin_name)?;
+    // Both staged before either is renamed: a crash never pairs an old
+    // .gltf with a new .bin of another length.
+    atomic::write_files(&[(&bin_path, &bin), (path, json.as_bytes())])?;
     Ok(())
 }
 
 /// The `.glb` bytes of a motion.
 pub fn to_glb(motion: &Motion) -> Result<Vec<u8>> {
     let (root, bin) = build(motion, None)?;
-    let json = serialize(&root);
+    let json = serde_json::to_string(&root)?;
     Ok(glb_bytes(json.as_bytes(), &bin))
 }
 
@@ -72,14 +64,9 @@ pub fn to_glb(motion: &Motion) -> Result<Vec<u8>> {
 /// refers to as `bin_uri`.
 pub fn to_gltf(motion: &Motion, bin_uri: &str) -> Result<(String, Vec<u8>)> {
     let (root, bin) = build(motion, Some(bin_uri))?;
-    let mut json = serde_json::to_string_pretty(&root).unwrap_or_default();
+    let mut json = serde_json::to_string_pretty(&root)?;
     json.push('\n');
     Ok((json, bin))
-}
-
-fn serialize(root: &json::Root) -> String {
-    // Serializing plain data structures cannot fail.
-    serde_json::to_string(root).unwrap_or_default()
 }
 
 fn glb_bytes(json: &[u8], bin: &[u8]) -> Vec<u8> {

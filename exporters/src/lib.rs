@@ -3,6 +3,7 @@
 
 pub mod body;
 mod error;
+pub mod export;
 pub mod gltf_reader;
 pub mod gltf_writer;
 pub mod render;

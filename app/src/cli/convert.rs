@@ -4,12 +4,13 @@ use std::path::Path;
 use std::time::Instant;
 
 use fingerwalk_core::bvh;
+use fingerwalk_exporters::export::{ExportOptions, Format, Take, write_motion};
 
 use super::{export, peak_memory};
 
 pub fn run(input: &Path, output: &Path, fps: Option<f32>, stats: bool) -> anyhow::Result<()> {
     // Check the output format before reading, so a typo fails fast.
-    export::Format::from_path(output)?;
+    let format = Format::motion_file_from_path(output)?;
     export::refuse_overwriting_input(input, output)?;
     let start = Instant::now();
     let motion = bvh::read_file(input, bvh::ReadOptions::default())?;
@@ -19,7 +20,12 @@ pub fn run(input: &Path, output: &Path, fps: Option<f32>, stats: bool) -> anyhow
             input.display()
         );
     }
-    let written = export::write_motion(&motion, output, fps)?;
+    let options = ExportOptions {
+        format,
+        fps,
+        ..Default::default()
+    };
+    let written = write_motion(&Take::new(&motion), output, &options)?;
     if stats {
         println!(
             "frames {}  seconds {:.3}  {}",
@@ -29,9 +35,7 @@ pub fn run(input: &Path, output: &Path, fps: Option<f32>, stats: bool) -> anyhow
         );
     }
     eprintln!(
-        "wrote {} ({written} frames at {} fps, {} joints, {:.2} s)",
-        output.display(),
-        fps.unwrap_or(motion.fps()),
+        "wrote {written}, {} joints, {:.2} s",
         motion.skeleton().len(),
         motion.duration_secs()
     );

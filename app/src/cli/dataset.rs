@@ -116,7 +116,7 @@ pub fn run(dir: &Path, output: &Path, val_fraction: f32) -> anyhow::Result<()> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
         .with_context(|| format!("{}: cannot read the folder", dir.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("bvh")))
+        .filter(|p| fingerwalk_core::FileKind::Bvh.matches(p))
         .collect();
     files.sort();
     if files.is_empty() {
@@ -317,7 +317,7 @@ pub fn run(dir: &Path, output: &Path, val_fraction: f32) -> anyhow::Result<()> {
 /// `OUT.safetensors` and `OUT.json` from `-o OUT` (with or without the
 /// `.safetensors` extension).
 pub fn output_paths(output: &Path) -> (PathBuf, PathBuf) {
-    let base = if output.extension().is_some_and(|e| e == "safetensors") {
+    let base = if fingerwalk_core::FileKind::Safetensors.matches(output) {
         output.with_extension("")
     } else {
         output.to_path_buf()

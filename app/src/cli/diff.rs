@@ -5,16 +5,16 @@
 use std::path::Path;
 
 use fingerwalk_core::compare::compare;
-use fingerwalk_core::{Motion, bvh};
-
-use super::export::Format;
+use fingerwalk_core::{FileKind, Motion, bvh};
 
 /// Reads an export of any supported format.
 pub fn read_any(path: &Path) -> anyhow::Result<Motion> {
-    match Format::from_extension(path) {
-        Some(Format::Bvh) => Ok(bvh::read_file(path, bvh::ReadOptions::default())?),
-        Some(Format::Glb | Format::Gltf) => Ok(fingerwalk_exporters::gltf_reader::read_file(path)?),
-        None => anyhow::bail!(
+    match FileKind::from_path(path) {
+        Some(FileKind::Bvh) => Ok(bvh::read_file(path, bvh::ReadOptions::default())?),
+        Some(FileKind::Glb | FileKind::Gltf) => {
+            Ok(fingerwalk_exporters::gltf_reader::read_file(path)?)
+        }
+        _ => anyhow::bail!(
             "{}: unknown format (expected .glb, .gltf or .bvh)",
             path.display()
         ),

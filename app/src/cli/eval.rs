@@ -78,7 +78,7 @@ pub fn run(a: Args<'_>) -> anyhow::Result<()> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(a.bvh)
         .with_context(|| format!("{}: cannot read the folder", a.bvh.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("bvh")))
+        .filter(|p| fingerwalk_core::FileKind::Bvh.matches(p))
         .filter(|p| {
             !a.validation_only
                 || p.file_stem().is_some_and(|s| {

@@ -1,69 +1,23 @@
-//! Writing a motion to any export format, chosen by the output extension.
+//! The command line's side of exporting: parsing its options and the
+//! checks on its output paths. The export itself is
+//! [`fingerwalk_exporters::export`].
 
 use std::path::Path;
 
-use fingerwalk_core::Motion;
+use fingerwalk_core::FileKind;
+use fingerwalk_exporters::export::Format;
 
-/// The export formats, by file extension (and `synth DIR --format`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum Format {
-    Glb,
-    Gltf,
-    Bvh,
-}
-
-impl Format {
-    /// The file extension, without the dot.
-    pub fn extension(self) -> &'static str {
-        match self {
-            Self::Glb => "glb",
-            Self::Gltf => "gltf",
-            Self::Bvh => "bvh",
-        }
-    }
-
-    /// The format a file name's extension says (any case), if any.
-    pub fn from_extension(path: &Path) -> Option<Self> {
-        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
-        match ext.as_str() {
-            "glb" => Some(Self::Glb),
-            "gltf" => Some(Self::Gltf),
-            "bvh" => Some(Self::Bvh),
-            _ => None,
-        }
-    }
-
-    /// The format of an output file, or an error naming it.
-    pub fn from_path(path: &Path) -> anyhow::Result<Self> {
-        Self::from_extension(path).ok_or_else(|| {
-            anyhow::anyhow!(
-                "{}: unknown output format (expected .glb, .gltf or .bvh)",
-                path.display()
+/// Parses `synth DIR --format`: a motion-file format by name.
+pub fn parse_motion_format(s: &str) -> Result<Format, String> {
+    Format::from_name(s)
+        .filter(|f| f.is_motion_file())
+        .ok_or_else(|| {
+            let names: Vec<&str> = Format::MOTION_FILES.iter().map(|f| f.name()).collect();
+            format!(
+                "unknown format '{s}' (expected one of: {})",
+                names.join(", ")
             )
         })
-    }
-}
-
-/// Writes `motion` to `path` (atomically: no partial file on failure),
-/// resampled to `fps` when given (`--fps`). Returns the frames written.
-pub fn write_motion(motion: &Motion, path: &Path, fps: Option<f32>) -> anyhow::Result<usize> {
-    let format = Format::from_path(path)?;
-    if motion.frame_count() == 0 {
-        anyhow::bail!("clip '{}' has no frames: nothing to export", motion.name());
-    }
-    let resampled;
-    let motion = match fps {
-        Some(fps) => {
-            resampled = fingerwalk_core::resample::resample(motion, fps)?;
-            &resampled
-        }
-        None => motion,
-    };
-    match format {
-        Format::Glb | Format::Gltf => fingerwalk_exporters::gltf_writer::write_file(motion, path)?,
-        Format::Bvh => fingerwalk_core::bvh::write_file(motion, path)?,
-    }
-    Ok(motion.frame_count())
 }
 
 /// Parses `--fps`: a frame rate above 0 and at most
@@ -96,11 +50,7 @@ pub fn refuse_overwriting_input(input: &Path, output: &Path) -> anyhow::Result<(
 /// (conventionally `.fwalk.json`): a session written over `take.bvh` or
 /// `take.glb` would silently replace a file of another kind.
 pub fn check_session_output(path: &Path) -> anyhow::Result<()> {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().to_ascii_lowercase())
-        .unwrap_or_default();
-    if !name.ends_with(".json") {
+    if !FileKind::Session.matches(path) {
         anyhow::bail!(
             "{}: a session is written as {} (or .json)",
             path.display(),

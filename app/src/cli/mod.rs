@@ -12,7 +12,6 @@ mod plot_contacts;
 mod render;
 mod session_from_bvh;
 mod synth;
-mod work_queue;
 
 use std::path::PathBuf;
 
@@ -95,8 +94,8 @@ pub enum Command {
         #[arg(long, value_parser = export::parse_fps, allow_negative_numbers = true)]
         fps: Option<f32>,
         /// For a folder of sessions: the format of the outputs.
-        #[arg(long, value_enum)]
-        format: Option<export::Format>,
+        #[arg(long, value_parser = export::parse_motion_format)]
+        format: Option<fingerwalk_exporters::export::Format>,
         /// For a folder of sessions: worker threads (default: every core).
         #[arg(long)]
         jobs: Option<usize>,

@@ -13,10 +13,7 @@ const WIDTH: u32 = 1600;
 const HEIGHT: u32 = 1000;
 
 pub fn run(input: &Path, output: &Path) -> anyhow::Result<()> {
-    if !output
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("png"))
-    {
+    if !fingerwalk_core::FileKind::Png.matches(output) {
         anyhow::bail!("{}: the plot is written as .png", output.display());
     }
     super::export::refuse_overwriting_input(input, output)?;

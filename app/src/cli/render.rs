@@ -3,17 +3,18 @@
 //! rendered on every core with progress on stderr.
 
 use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use anyhow::{Context as _, bail};
-use fingerwalk_core::Motion;
-use fingerwalk_core::resample;
 use fingerwalk_core::session::Session;
 use fingerwalk_core::synth::{self, SynthOptions};
-use fingerwalk_exporters::render::{self, Background, CameraPreset, RenderOptions, Scene};
+use fingerwalk_core::{FileKind, Motion, resample, work_queue};
+use fingerwalk_exporters::export::{
+    ExportOptions, Format, FrameRange, Progress, Take, write_frames,
+};
+use fingerwalk_exporters::render::{Background, CameraPreset, RenderOptions};
 
-use super::{model_arg, work_queue};
+use super::model_arg;
 
 pub struct Args<'a> {
     pub input: &'a Path,
@@ -86,23 +87,24 @@ pub fn parse_range(s: &str, frames: usize) -> anyhow::Result<(usize, usize)> {
 
 /// The motion and contacts of a session (synthesized) or a BVH.
 fn load(input: &Path, model: Option<&Path>) -> anyhow::Result<(Motion, Option<[Vec<bool>; 2]>)> {
-    let name = input.to_string_lossy().to_ascii_lowercase();
-    if name.ends_with(".bvh") {
-        let m = fingerwalk_core::bvh::read_file(input, Default::default())?;
-        return Ok((m, None));
-    }
-    if !name.ends_with(".json") {
-        bail!(
+    match FileKind::from_path(input) {
+        Some(FileKind::Bvh) => {
+            let m = fingerwalk_core::bvh::read_file(input, Default::default())?;
+            Ok((m, None))
+        }
+        Some(FileKind::Session) => {
+            let session = Session::load(input)?;
+            let mut model = model_arg::load(model)?;
+            let r = synth::synthesize(&mut model, &session, SynthOptions::default())
+                .map_err(|e| anyhow::anyhow!("{}: {e}", input.display()))?;
+            let contacts = [0, 1].map(|k| r.inputs.iter().map(|f| f.contact[k]).collect());
+            Ok((r.cleaned, Some(contacts)))
+        }
+        _ => bail!(
             "{}: expected a session (.fwalk.json) or a .bvh",
             input.display()
-        );
+        ),
     }
-    let session = Session::load(input)?;
-    let mut model = model_arg::load(model)?;
-    let r = synth::synthesize(&mut model, &session, SynthOptions::default())
-        .map_err(|e| anyhow::anyhow!("{}: {e}", input.display()))?;
-    let contacts = [0, 1].map(|k| r.inputs.iter().map(|f| f.contact[k]).collect());
-    Ok((r.cleaned, Some(contacts)))
 }
 
 pub fn run(a: Args<'_>) -> anyhow::Result<()> {
@@ -111,60 +113,54 @@ pub fn run(a: Args<'_>) -> anyhow::Result<()> {
     if motion.frame_count() == 0 {
         bail!("{}: the take has no frames", a.input.display());
     }
-    // Frames at another rate: the motion and its contacts resampled, the
-    // range counted in the new frames.
-    let (motion, contacts) = match a.fps {
-        Some(fps) if fps != motion.fps() => {
-            let flags =
-                contacts.map(|c| c.map(|f| resample::resample_flags(&f, motion.fps(), fps)));
-            (resample::resample(&motion, fps)?, flags)
+    // --range counts the frames as written (at --fps).
+    let written_frames = match a.fps {
+        Some(fps) => resample::frame_count(motion.frame_count(), motion.fps(), fps),
+        None => motion.frame_count(),
+    };
+    let frames = match a.range {
+        Some(r) => {
+            let (first, last) = parse_range(r, written_frames)?;
+            FrameRange::Written { first, last }
         }
-        _ => (motion, contacts),
+        None => FrameRange::All,
     };
-    let (first, last) = match a.range {
-        Some(r) => parse_range(r, motion.frame_count())?,
-        None => (0, motion.frame_count() - 1),
+    let options = ExportOptions {
+        format: Format::Png,
+        fps: a.fps,
+        frames,
+        render: a.options,
+        ..Default::default()
     };
-    std::fs::create_dir_all(a.output)
-        .with_context(|| format!("{}: cannot create the output folder", a.output.display()))?;
-    let probe = a.output.join(".fingerwalk-write-test");
-    std::fs::write(&probe, b"")
-        .with_context(|| format!("{}: the output folder is not writable", a.output.display()))?;
-    let _ = std::fs::remove_file(&probe);
-    let scene = Scene::new(&motion, contacts.as_ref());
-    let name = motion.name().to_string();
-    let total = last - first + 1;
-    let done = AtomicUsize::new(0);
     let start = Instant::now();
-    let threads = work_queue::threads_for(total, None);
-    work_queue::run(
-        total,
-        threads,
-        "render",
-        || Ok(()),
-        |_, i| {
-            let f = first + i;
-            let (w, h, px) = render::render_frame(&scene, &motion, f, &a.options)?;
-            let png = render::encode_png(w, h, &px)?;
-            let path = render::frame_path(a.output, &name, f);
-            fingerwalk_core::atomic::write(&path, &png)?;
-            let d = done.fetch_add(1, Ordering::Relaxed) + 1;
-            if d == total || d.is_multiple_of(50) {
-                eprintln!(
-                    "render: {d}/{total} frames ({:.1} s)",
-                    start.elapsed().as_secs_f32()
-                );
-            }
-            Ok(())
-        },
-    )?;
+    let progress = |p: Progress| {
+        if p.done == p.total || p.done.is_multiple_of(50) {
+            eprintln!(
+                "render: {}/{} frames ({:.1} s)",
+                p.done,
+                p.total,
+                start.elapsed().as_secs_f32()
+            );
+        }
+    };
+    let take = Take {
+        contacts: contacts.as_ref(),
+        ..Take::new(&motion)
+    };
+    let written = write_frames(&take, a.output, &options, &progress)?;
     let secs = start.elapsed().as_secs_f64();
+    let threads = work_queue::threads_for(written.frames, None);
     eprintln!(
-        "wrote {total} frames {}x{} to {} in {secs:.2} s ({:.1} frames/s, {threads} threads)",
+        "wrote {} frames {}x{} to {} in {secs:.2} s ({:.1} frames/s, {threads} threads)",
+        written.frames,
         a.options.width,
         a.options.height,
-        render::frame_path(a.output, &name, first).display(),
-        total as f64 / secs
+        written
+            .first_frame_file
+            .as_deref()
+            .unwrap_or(a.output)
+            .display(),
+        written.frames as f64 / secs
     );
     Ok(())
 }

@@ -18,9 +18,11 @@ use std::time::Instant;
 
 use anyhow::{Context as _, bail};
 use fingerwalk_core::session::{FILE_EXTENSION, Session};
-use fingerwalk_core::synth::{self, Model, SynthOptions};
+use fingerwalk_core::synth::{self, Model, SynthOptions, Synthesis};
+use fingerwalk_core::work_queue;
+use fingerwalk_exporters::export::{ExportOptions, Format, Take, Written, write_motion};
 
-use super::{export, model_arg, one_line, peak_memory, work_queue};
+use super::{model_arg, one_line, peak_memory};
 
 pub struct Args<'a> {
     pub session: &'a Path,
@@ -31,7 +33,7 @@ pub struct Args<'a> {
     /// Export frame rate (resampled); None: the session's.
     pub fps: Option<f32>,
     /// Batch mode: the format of every output (default .glb).
-    pub format: Option<export::Format>,
+    pub format: Option<Format>,
     /// Batch mode: worker threads (default: every core).
     pub jobs: Option<usize>,
 }
@@ -46,16 +48,14 @@ pub fn run(a: Args<'_>) -> anyhow::Result<()> {
             a.session.display()
         );
     }
-    export::Format::from_path(a.output)?;
+    let format = Format::motion_file_from_path(a.output)?;
     let session = Session::load(a.session)?;
     let load_start = Instant::now();
     let mut model = model_arg::load(a.model)?;
     let load_time = load_start.elapsed();
-    let result = synth::synthesize(&mut model, &session, SynthOptions { foot_lock: !a.raw })
-        .map_err(|e| anyhow::anyhow!("{}: {e}", a.session.display()))?;
-    let motion = if a.raw { &result.raw } else { &result.cleaned };
-    let written = export::write_motion(motion, a.output, a.fps)?;
-    let frames = motion.frame_count();
+    let result = synthesize(&mut model, &session, a.session, a.raw)?;
+    let written = write(&result, a.output, format, &a)?;
+    let frames = result.raw.frame_count();
     if a.stats {
         let secs = result.total_time.as_secs_f64();
         println!(
@@ -66,14 +66,36 @@ pub fn run(a: Args<'_>) -> anyhow::Result<()> {
             peak_memory::describe()
         );
     }
-    match a.fps {
-        Some(fps) => eprintln!(
-            "wrote {} ({written} frames at {fps} fps)",
-            a.output.display()
-        ),
-        None => eprintln!("wrote {} ({written} frames)", a.output.display()),
-    }
+    eprintln!("wrote {written}");
     Ok(())
+}
+
+/// A session's motion; errors name the session file.
+fn synthesize(
+    model: &mut Model,
+    session: &Session,
+    path: &Path,
+    raw: bool,
+) -> anyhow::Result<Synthesis> {
+    synth::synthesize(model, session, SynthOptions { foot_lock: !raw })
+        .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
+}
+
+/// Writes a synthesized take as `--raw` and `--fps` say.
+fn write(
+    result: &Synthesis,
+    output: &Path,
+    format: Format,
+    a: &Args<'_>,
+) -> anyhow::Result<Written> {
+    let options = ExportOptions {
+        format,
+        fps: a.fps,
+        raw: a.raw,
+        ..Default::default()
+    };
+    let take = Take::synthesized(&result.raw, &result.cleaned, None);
+    Ok(write_motion(&take, output, &options)?)
 }
 
 /// The sessions of a folder, sorted by name (a stable order for progress
@@ -98,13 +120,13 @@ fn sessions_in(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
 }
 
 /// `NAME.fwalk.json` -> `OUTDIR/NAME.glb` (or the chosen format).
-fn output_for(session: &Path, out_dir: &Path, format: export::Format) -> PathBuf {
+fn output_for(session: &Path, out_dir: &Path, format: Format) -> PathBuf {
     let name = session
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
     let stem = name.strip_suffix(FILE_EXTENSION).unwrap_or(&name);
-    out_dir.join(format!("{stem}.{}", format.extension()))
+    format.output_path(&out_dir.join(stem))
 }
 
 /// One take of a batch: read, synthesize, write. Errors name the session.
@@ -112,16 +134,14 @@ fn synth_one(
     model: &mut Model,
     session: &Path,
     output: &Path,
-    raw: bool,
-    fps: Option<f32>,
+    format: Format,
+    a: &Args<'_>,
 ) -> anyhow::Result<usize> {
     let s = Session::load(session)?;
-    let result = synth::synthesize(model, &s, SynthOptions { foot_lock: !raw })
-        .map_err(|e| anyhow::anyhow!("{}: {e}", session.display()))?;
-    let motion = if raw { &result.raw } else { &result.cleaned };
-    export::write_motion(motion, output, fps)?;
+    let result = synthesize(model, &s, session, a.raw)?;
+    write(&result, output, format, a)?;
     // The frames synthesized (the batch's frames/s), whatever the export rate.
-    Ok(motion.frame_count())
+    Ok(result.raw.frame_count())
 }
 
 /// What became of one take.
@@ -131,7 +151,7 @@ struct Outcome {
 }
 
 fn run_batch(a: &Args<'_>) -> anyhow::Result<()> {
-    let format = a.format.unwrap_or(export::Format::Glb);
+    let format = a.format.unwrap_or(Format::Glb);
     if a.output.exists() && !a.output.is_dir() {
         bail!(
             "{}: not a folder (a folder of sessions is synthesized into a folder)",
@@ -169,7 +189,7 @@ fn run_batch(a: &Args<'_>) -> anyhow::Result<()> {
         // A panic (a bug) in one take must not take the others down: it is
         // reported like any failure.
         let result = std::panic::catch_unwind(AssertUnwindSafe(|| {
-            synth_one(model, session, &output, a.raw, a.fps)
+            synth_one(model, session, &output, format, a)
         }));
         let result = match result {
             Ok(r) => r.map_err(|e| one_line(&e)),

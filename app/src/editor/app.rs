@@ -447,10 +447,7 @@ impl EditorApp {
                 }
             }
             Command::Open(path) => {
-                let is_bvh = path
-                    .to_string_lossy()
-                    .to_ascii_lowercase()
-                    .ends_with(".bvh");
+                let is_bvh = fingerwalk_core::FileKind::Bvh.matches(&path);
                 if rt.doc.is_dirty() && !is_bvh {
                     rt.pending = Some(Pending::Open(path));
                 } else {

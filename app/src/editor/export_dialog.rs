@@ -3,7 +3,9 @@
 //! motion, raw or cleaned motion, and the file name. Exports run on a thread with progress; the dialog says
 //! clearly when they are done or why they failed. Outputs are written to
 //! a temporary file and renamed by the writers, so a failed export leaves
-//! no partial file.
+//! no partial file. The export itself is the one pipeline of
+//! [`fingerwalk_exporters::export`]; this module holds the dialog's
+//! settings and turns them into its options.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -11,48 +13,18 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc::{Receiver, channel};
 
 use anyhow::Context as _;
-use fingerwalk_core::resample;
-use fingerwalk_core::rig::Rig;
-use fingerwalk_core::{Motion, Rigid, Vec3};
-use fingerwalk_exporters::render::{self, Scene};
+use fingerwalk_core::{Motion, resample};
+use fingerwalk_exporters::export::{
+    self, ExportOptions, Format, FrameRange, Progress, Take, fps_text,
+};
 
 use super::viewport::CameraSettings;
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-pub enum ExportFormat {
-    Glb,
-    Gltf,
-    Bvh,
-    Png,
-}
-
-impl ExportFormat {
-    pub const ALL: [ExportFormat; 4] = [Self::Glb, Self::Gltf, Self::Bvh, Self::Png];
-
-    pub fn label(self) -> &'static str {
-        match self {
-            Self::Glb => "glTF binary (.glb)",
-            Self::Gltf => "glTF (.gltf + .bin)",
-            Self::Bvh => "BVH (.bvh)",
-            Self::Png => "PNG frames (folder)",
-        }
-    }
-
-    fn extension(self) -> Option<&'static str> {
-        match self {
-            Self::Glb => Some("glb"),
-            Self::Gltf => Some("gltf"),
-            Self::Bvh => Some("bvh"),
-            Self::Png => None,
-        }
-    }
-}
 
 /// Export options, kept between runs.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default)]
 pub struct ExportSettings {
-    pub format: ExportFormat,
+    pub format: Format,
     /// The output file (or folder, for PNG frames).
     pub path: String,
     /// First frame, numbered from 1.
@@ -75,7 +47,7 @@ pub const FPS_PRESETS: [f32; 5] = [24.0, 25.0, 30.0, 50.0, 60.0];
 impl Default for ExportSettings {
     fn default() -> Self {
         Self {
-            format: ExportFormat::Glb,
+            format: Format::Glb,
             path: "take.glb".to_owned(),
             first_frame: 1,
             last_frame: 0,
@@ -98,7 +70,8 @@ pub struct ExportSource {
 
 struct ExportJob {
     done: Arc<AtomicUsize>,
-    total: usize,
+    /// Frames to write (0 until the export says).
+    total: Arc<AtomicUsize>,
     rx: Receiver<Result<String, String>>,
 }
 
@@ -133,34 +106,19 @@ impl ExportDialog {
         source: ExportSource,
         repaint: egui::Context,
     ) {
-        let motion = if settings.raw {
-            source.raw
-        } else {
-            source.cleaned
-        };
-        let total = frame_range(settings, motion.frame_count()).map_or(1, |(a, b)| {
-            if settings.format == ExportFormat::Png {
-                let fps = export_fps(settings, motion.fps());
-                resample::frame_count(b - a + 1, motion.fps(), fps)
-            } else {
-                1
-            }
-        });
         let done = Arc::new(AtomicUsize::new(0));
+        let total = Arc::new(AtomicUsize::new(0));
         let (tx, rx) = channel();
         let settings = settings.clone();
-        let done_w = done.clone();
+        let (done_w, total_w) = (done.clone(), total.clone());
         let spawned = std::thread::Builder::new()
             .name("fingerwalk-export".into())
             .spawn(move || {
-                let r = run_export(
-                    &motion,
-                    &settings,
-                    source.contacts.as_ref(),
-                    &source.camera,
-                    &done_w,
-                )
-                .map_err(|e| format!("{e:#}"));
+                let progress = |p: Progress| {
+                    total_w.store(p.total, Ordering::Relaxed);
+                    done_w.fetch_max(p.done, Ordering::Relaxed);
+                };
+                let r = run_export(&source, &settings, &progress).map_err(|e| format!("{e:#}"));
                 let _ = tx.send(r);
                 repaint.request_repaint();
             });
@@ -174,180 +132,65 @@ impl ExportDialog {
     }
 }
 
-/// 0-based inclusive frame range of the settings for a take of `frames`.
-pub fn frame_range(s: &ExportSettings, frames: usize) -> anyhow::Result<(usize, usize)> {
-    if frames == 0 {
-        anyhow::bail!("the take has no frames");
-    }
-    let first = s.first_frame.max(1);
+/// The frames the settings choose of a take of `frames` (the timeline's
+/// frames: first from 1, last 0 = the end), checked by the pipeline.
+pub fn frame_range(s: &ExportSettings, frames: usize) -> FrameRange {
     let last = if s.last_frame == 0 {
         frames
     } else {
         s.last_frame.min(frames)
     };
-    if first > last {
-        anyhow::bail!("the frame range {first}..{last} is empty (the take has frames 1..{frames})");
+    FrameRange::Take {
+        first: s.first_frame.max(1) - 1,
+        last: last.saturating_sub(1),
     }
-    Ok((first - 1, last - 1))
 }
 
-/// The frame rate an export is written at.
-pub fn export_fps(s: &ExportSettings, take_fps: f32) -> f32 {
-    if s.fps > 0.0 { s.fps } else { take_fps }
-}
-
-/// Frames `first..=last` of `motion`, optionally with the horizontal root
-/// motion removed.
-pub fn prepare_motion(
-    motion: &Motion,
-    first: usize,
-    last: usize,
-    in_place: bool,
-) -> anyhow::Result<Motion> {
-    let sk = motion.skeleton();
-    let nj = sk.len();
-    let mut translations = Vec::with_capacity((last - first + 1) * nj);
-    let mut rotations = Vec::with_capacity((last - first + 1) * nj);
-    let root = Rig::detect(sk).map(|r| r.hips).unwrap_or(0);
-    let mut world: Vec<Rigid> = Vec::new();
-    let mut start_pos = None;
-    for f in first..=last {
-        let mut t = motion.translations(f).to_vec();
-        if in_place && root < nj {
-            motion.world_transforms(f, &mut world);
-            let p = world[root].translation;
-            let p0 = *start_pos.get_or_insert(p);
-            let offset_world = Vec3::new(p.x - p0.x, 0.0, p.z - p0.z);
-            let parent_rot = sk
-                .parent(root)
-                .map_or(fingerwalk_core::Quat::IDENTITY, |j| world[j].rotation);
-            t[root] -= parent_rot.inverse() * offset_world;
-        }
-        translations.extend_from_slice(&t);
-        rotations.extend_from_slice(motion.rotations(f));
+/// The pipeline's options for the settings, for a take of `frames`.
+pub fn export_options(s: &ExportSettings, camera: &CameraSettings, frames: usize) -> ExportOptions {
+    ExportOptions {
+        format: s.format,
+        fps: (s.fps > 0.0).then_some(s.fps),
+        frames: frame_range(s, frames),
+        in_place: s.in_place,
+        raw: s.raw,
+        render: camera.render_options(s.png_width, s.png_height, 2),
+        orbit: camera.orbit.then(|| camera.orbit_view()),
+        threads: None,
     }
-    Ok(Motion::new(
-        motion.name(),
-        motion.fps(),
-        sk.clone(),
-        translations,
-        rotations,
-    )?)
 }
 
-/// Exports; returns the message to show. `done` counts written frames.
+/// Exports; returns the message to show.
 pub fn run_export(
-    motion: &Motion,
+    source: &ExportSource,
     s: &ExportSettings,
-    contacts: Option<&[Vec<bool>; 2]>,
-    camera: &CameraSettings,
-    done: &AtomicUsize,
+    progress: &(dyn Fn(Progress) + Sync),
 ) -> anyhow::Result<String> {
     let path = PathBuf::from(s.path.trim());
     if path.as_os_str().is_empty() {
         anyhow::bail!("choose a file name to export to");
     }
-    let (first, last) = frame_range(s, motion.frame_count())?;
-    let m = prepare_motion(motion, first, last, s.in_place)?;
-    let source_frames = m.frame_count();
-    let fps = export_fps(s, m.fps());
-    let m = resample::resample(&m, fps).context("cannot export at this frame rate")?;
-    let frames = m.frame_count();
-    let fps_label = format!("{} fps", fps_text(fps));
-    match s.format {
-        ExportFormat::Glb | ExportFormat::Gltf | ExportFormat::Bvh => {
-            let path = with_extension(&path, s.format);
-            let gltf = s.format != ExportFormat::Bvh;
-            if gltf {
-                fingerwalk_exporters::gltf_writer::write_file(&m, &path)
-                    .map_err(anyhow::Error::from)
-            } else {
-                fingerwalk_core::bvh::write_file(&m, &path).map_err(anyhow::Error::from)
-            }
-            .with_context(|| format!("{}: export failed", path.display()))?;
-            done.store(1, Ordering::Relaxed);
-            // glTF keys are in seconds: Blender places them by its scene
-            // frame rate, which its importer leaves as it is.
-            let hint = if gltf {
-                format!(
-                    "; set Blender's frame rate to {} before importing",
-                    fps_text(fps)
-                )
-            } else {
-                String::new()
-            };
-            Ok(format!(
-                "wrote {} ({frames} frames, {fps_label}{hint})",
-                path.display()
-            ))
-        }
-        ExportFormat::Png => {
-            std::fs::create_dir_all(&path)
-                .with_context(|| format!("{}: cannot create the folder", path.display()))?;
-            let sliced = contacts.map(|c| {
-                [0, 1].map(|k| {
-                    let take: Vec<bool> = c[k]
-                        .iter()
-                        .skip(first)
-                        .take(source_frames)
-                        .copied()
-                        .collect();
-                    resample::resample_flags(&take, motion.fps(), fps)
-                })
-            });
-            let scene = Scene::new(&m, sliced.as_ref());
-            let name = if m.name().is_empty() {
-                "take"
-            } else {
-                m.name()
-            };
-            let name: String = name
-                .chars()
-                .map(|c| {
-                    if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
-                        c
-                    } else {
-                        '_'
-                    }
-                })
-                .collect();
-            for f in 0..frames {
-                // The viewport's camera: its preset, or its orbit around the
-                // character at this frame.
-                let opts = camera.render_options_at(&scene.path, f, s.png_width, s.png_height, 2);
-                let (w, h, px) = render::render_frame(&scene, &m, f, &opts)?;
-                let png = render::encode_png(w, h, &px)?;
-                let out = render::frame_path(&path, &name, f);
-                fingerwalk_core::atomic::write(&out, &png)
-                    .with_context(|| format!("{}: cannot write", out.display()))?;
-                done.store(f + 1, Ordering::Relaxed);
-            }
-            Ok(format!(
-                "wrote {frames} frames ({fps_label}) to {} ({})",
-                path.display(),
-                render::frame_path(Path::new(""), &name, 0).display()
-            ))
-        }
-    }
-}
-
-/// `24`, `29.97`: a frame rate without trailing zeros.
-fn fps_text(fps: f32) -> String {
-    let t = format!("{fps:.3}");
-    t.trim_end_matches('0').trim_end_matches('.').to_owned()
-}
-
-fn with_extension(path: &Path, format: ExportFormat) -> PathBuf {
-    match format.extension() {
-        Some(ext)
-            if path
-                .extension()
-                .is_none_or(|e| !e.eq_ignore_ascii_case(ext)) =>
-        {
-            PathBuf::from(format!("{}.{ext}", path.to_string_lossy()))
-        }
-        _ => path.to_path_buf(),
-    }
+    let take = Take::synthesized(&source.raw, &source.cleaned, source.contacts.as_ref());
+    let options = export_options(s, &source.camera, source.cleaned.frame_count());
+    let out = s.format.output_path(&path);
+    let w = export::export(&take, &path, &options, progress)
+        .with_context(|| format!("{}: export failed", out.display()))?;
+    Ok(match &w.first_frame_file {
+        Some(first) => format!(
+            "wrote {w}, {}",
+            first.file_name().map_or_else(
+                || first.display().to_string(),
+                |n| n.to_string_lossy().into_owned()
+            )
+        ),
+        None if s.format == Format::Bvh => format!("wrote {w}"),
+        // glTF keys are in seconds: Blender places them by its scene
+        // frame rate, which its importer leaves as it is.
+        None => format!(
+            "wrote {w}; set Blender's frame rate to {} before importing",
+            fps_text(w.fps)
+        ),
+    })
 }
 
 /// The dialog window. `source` is None while there is nothing to export.
@@ -377,27 +220,21 @@ pub fn export_dialog_ui(
                     egui::ComboBox::from_id_salt("export-format")
                         .selected_text(settings.format.label())
                         .show_ui(ui, |ui| {
-                            for f in ExportFormat::ALL {
+                            for f in Format::ALL {
                                 if ui
                                     .selectable_label(settings.format == f, f.label())
                                     .clicked()
                                 {
                                     settings.format = f;
-                                    if let Some(ext) = f.extension() {
-                                        let p = PathBuf::from(&settings.path);
-                                        settings.path =
-                                            p.with_extension(ext).to_string_lossy().into_owned();
-                                    } else {
-                                        let p = PathBuf::from(&settings.path);
-                                        settings.path =
-                                            p.with_extension("").to_string_lossy().into_owned()
-                                                + "_frames";
-                                    }
+                                    settings.path = f
+                                        .rename_for(Path::new(&settings.path))
+                                        .to_string_lossy()
+                                        .into_owned();
                                 }
                             }
                         });
                     ui.end_row();
-                    ui.label(if settings.format == ExportFormat::Png {
+                    ui.label(if settings.format == Format::Png {
                         "Folder"
                     } else {
                         "File"
@@ -461,7 +298,7 @@ pub fn export_dialog_ui(
                         ui.radio_value(&mut settings.raw, true, "raw");
                     });
                     ui.end_row();
-                    if settings.format == ExportFormat::Png {
+                    if settings.format == Format::Png {
                         ui.label("Size");
                         ui.horizontal(|ui| {
                             ui.add(egui::DragValue::new(&mut settings.png_width).range(16..=8192));
@@ -475,9 +312,9 @@ pub fn export_dialog_ui(
             ui.separator();
             if let Some(job) = &dlg.job {
                 let d = job.done.load(Ordering::Relaxed);
+                let total = job.total.load(Ordering::Relaxed).max(1);
                 ui.add(
-                    egui::ProgressBar::new(d as f32 / job.total.max(1) as f32)
-                        .text(format!("{d} / {}", job.total)),
+                    egui::ProgressBar::new(d as f32 / total as f32).text(format!("{d} / {total}")),
                 );
                 ui.ctx().request_repaint();
             }
@@ -508,19 +345,48 @@ mod tests {
     use super::*;
 
     #[test]
-    fn ranges_are_checked() {
+    fn ranges_are_the_timeline_frames() {
         let mut s = ExportSettings::default();
-        assert_eq!(frame_range(&s, 10).ok(), Some((0, 9)));
+        assert_eq!(frame_range(&s, 10), FrameRange::Take { first: 0, last: 9 });
         s.first_frame = 3;
         s.last_frame = 5;
-        assert_eq!(frame_range(&s, 10).ok(), Some((2, 4)));
-        s.first_frame = 8;
-        assert!(frame_range(&s, 10).is_err());
-        assert!(frame_range(&ExportSettings::default(), 0).is_err());
+        assert_eq!(frame_range(&s, 10), FrameRange::Take { first: 2, last: 4 });
+        s.last_frame = 50;
+        assert_eq!(frame_range(&s, 10), FrameRange::Take { first: 2, last: 9 });
+        s.first_frame = 0;
+        assert_eq!(frame_range(&s, 10), FrameRange::Take { first: 0, last: 9 });
     }
 
     #[test]
-    fn exports_resample_to_the_chosen_rate() {
+    fn settings_become_the_pipeline_options() {
+        let s = ExportSettings {
+            format: Format::Png,
+            fps: 24.0,
+            in_place: true,
+            raw: true,
+            png_width: 320,
+            png_height: 200,
+            ..ExportSettings::default()
+        };
+        let mut camera = CameraSettings::default();
+        let o = export_options(&s, &camera, 10);
+        assert_eq!(o.format, Format::Png);
+        assert_eq!(o.fps, Some(24.0));
+        assert!(o.in_place && o.raw);
+        assert_eq!(
+            (o.render.width, o.render.height, o.render.supersample),
+            (320, 200, 2)
+        );
+        assert_eq!(o.orbit, None);
+        camera.orbit = true;
+        let o = export_options(&s, &camera, 10);
+        assert_eq!(o.orbit, Some(camera.orbit_view()));
+        let take_rate = ExportSettings::default();
+        assert_eq!(export_options(&take_rate, &camera, 10).fps, None);
+    }
+
+    #[test]
+    fn exports_resample_to_the_chosen_rate_and_say_so() {
         let dir = std::env::temp_dir().join(format!("fw-export-fps-{}", std::process::id()));
         std::fs::create_dir_all(&dir).expect("dir");
         let session =
@@ -532,16 +398,21 @@ mod tests {
         let r = fingerwalk_core::synth::synthesize(&mut model, &session, Default::default())
             .expect("synth");
         let frames = r.cleaned.frame_count();
+        let source = ExportSource {
+            raw: Arc::new(r.raw.clone()),
+            cleaned: Arc::new(r.cleaned.clone()),
+            contacts: None,
+            camera: CameraSettings::default(),
+        };
         let mut s = ExportSettings {
-            format: ExportFormat::Bvh,
+            format: Format::Bvh,
             path: dir.join("take24").to_string_lossy().into_owned(),
             fps: 24.0,
             ..ExportSettings::default()
         };
-        let done = AtomicUsize::new(0);
-        let cam = CameraSettings::default();
-        let msg = run_export(&r.cleaned, &s, None, &cam, &done).expect("export");
+        let msg = run_export(&source, &s, &|_| {}).expect("export");
         assert!(msg.contains("24 fps"), "{msg}");
+        assert!(msg.contains("take24.bvh"), "{msg}");
         let back = fingerwalk_core::bvh::read_file(dir.join("take24.bvh"), Default::default())
             .expect("read back");
         assert!((back.fps() - 24.0).abs() < 1e-3, "{}", back.fps());
@@ -549,28 +420,23 @@ mod tests {
             back.frame_count(),
             resample::frame_count(frames, 30.0, 24.0)
         );
-        assert!((back.duration_secs() - r.cleaned.duration_secs()).abs() < 1.0 / 24.0);
+        s.format = Format::Glb;
+        let msg = run_export(&source, &s, &|_| {}).expect("export");
+        assert!(msg.contains("Blender's frame rate to 24"), "{msg}");
         s.fps = 5000.0;
         s.path = dir.join("bad").to_string_lossy().into_owned();
-        let e = run_export(&r.cleaned, &s, None, &cam, &done).expect_err("bad fps");
+        let e = run_export(&source, &s, &|_| {}).expect_err("bad fps");
         assert!(format!("{e:#}").contains("frame rate"), "{e:#}");
-        assert!(!dir.join("bad.bvh").exists());
+        assert!(format!("{e:#}").contains("bad.glb"), "{e:#}");
+        assert!(!dir.join("bad.glb").exists());
+        s.path = "  ".into();
+        assert!(run_export(&source, &s, &|_| {}).is_err());
+        s.fps = 0.0;
+        s.first_frame = 8;
+        s.last_frame = 5;
+        s.path = dir.join("empty").to_string_lossy().into_owned();
+        let e = run_export(&source, &s, &|_| {}).expect_err("empty range");
+        assert!(format!("{e:#}").contains("8..5 is empty"), "{e:#}");
         let _ = std::fs::remove_dir_all(&dir);
-    }
-
-    #[test]
-    fn extensions_follow_the_format() {
-        assert_eq!(
-            with_extension(Path::new("a/take"), ExportFormat::Glb),
-            PathBuf::from("a/take.glb")
-        );
-        assert_eq!(
-            with_extension(Path::new("a/take.GLB"), ExportFormat::Glb),
-            PathBuf::from("a/take.GLB")
-        );
-        assert_eq!(
-            with_extension(Path::new("x.glb"), ExportFormat::Bvh),
-            PathBuf::from("x.glb.bvh")
-        );
     }
 }

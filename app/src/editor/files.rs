@@ -5,8 +5,8 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
-use fingerwalk_core::Motion;
 use fingerwalk_core::session::Session;
+use fingerwalk_core::{FileKind, Motion};
 
 /// The application id: eframe's storage folder name.
 pub const APP_ID: &str = "fingerwalk";
@@ -22,18 +22,17 @@ pub enum Opened {
 
 /// Opens a session (`.json`) or a BVH (`.bvh`), by extension.
 pub fn open_path(path: &Path) -> anyhow::Result<Opened> {
-    let name = path.to_string_lossy().to_ascii_lowercase();
-    if name.ends_with(".bvh") {
-        let m = fingerwalk_core::bvh::read_file(path, Default::default())
-            .with_context(|| format!("{}: cannot read the BVH", path.display()))?;
-        Ok(Opened::Reference(m))
-    } else if name.ends_with(".json") {
-        Ok(Opened::Session(Session::load(path)?))
-    } else {
-        anyhow::bail!(
+    match FileKind::from_path(path) {
+        Some(FileKind::Bvh) => {
+            let m = fingerwalk_core::bvh::read_file(path, Default::default())
+                .with_context(|| format!("{}: cannot read the BVH", path.display()))?;
+            Ok(Opened::Reference(m))
+        }
+        Some(FileKind::Session) => Ok(Opened::Session(Session::load(path)?)),
+        _ => anyhow::bail!(
             "{}: not a session (.fwalk.json) or a BVH (.bvh)",
             path.display()
-        )
+        ),
     }
 }
 
@@ -121,8 +120,8 @@ impl FileDialog {
                         continue;
                     }
                     let is_dir = e.file_type().is_ok_and(|t| t.is_dir());
-                    let lower = name.to_ascii_lowercase();
-                    if is_dir || lower.ends_with(".json") || lower.ends_with(".bvh") {
+                    let kind = FileKind::from_path(Path::new(&name));
+                    if is_dir || matches!(kind, Some(FileKind::Session | FileKind::Bvh)) {
                         self.entries.push((name, is_dir));
                     }
                 }
@@ -197,7 +196,7 @@ pub fn file_dialog_ui(ctx: &egui::Context, dlg: &mut FileDialog) -> DialogOutcom
                 .clicked()
             {
                 let mut p = Path::new(&dlg.dir).join(dlg.name.trim());
-                if dlg.purpose == DialogPurpose::SaveAs && !p.to_string_lossy().ends_with(".json") {
+                if dlg.purpose == DialogPurpose::SaveAs && !FileKind::Session.matches(&p) {
                     p = PathBuf::from(format!("{}.fwalk.json", p.to_string_lossy()));
                 }
                 outcome = DialogOutcome::Chosen(p);

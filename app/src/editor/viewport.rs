@@ -14,6 +14,7 @@ use std::time::Instant;
 
 use egui::{Color32, Sense, TextureOptions, Vec2 as EVec2};
 use fingerwalk_core::Motion;
+use fingerwalk_exporters::render::camera::{ORBIT_DISTANCE_RANGE, ORBIT_PITCH_LIMIT, Orbit};
 use fingerwalk_exporters::render::{self, Background, Camera, CameraPreset, RenderOptions, Scene};
 use glam::Vec3;
 
@@ -59,10 +60,6 @@ pub struct CameraSettings {
     pub orbit_pan: [f32; 3],
 }
 
-/// Height of the orbit target above the character origin (the hips).
-const ORBIT_TARGET_HEIGHT: f32 = 0.9;
-const ORBIT_PITCH_LIMIT: f32 = 89.0;
-const ORBIT_DISTANCE_RANGE: std::ops::RangeInclusive<f32> = 0.3..=200.0;
 /// The view "Reset view" goes back to: about where the follow preset looks
 /// from at 35 mm (behind and to the side, a little above).
 const ORBIT_DEFAULT_YAW: f32 = 135.0;
@@ -93,21 +90,14 @@ pub fn orbit_camera(
     distance: f32,
     focal_mm: f32,
 ) -> Camera {
-    let yaw = yaw_deg.to_radians();
-    let pitch = pitch_deg
-        .clamp(-ORBIT_PITCH_LIMIT, ORBIT_PITCH_LIMIT)
-        .to_radians();
-    let dir = Vec3::new(
-        pitch.cos() * yaw.sin(),
-        pitch.sin(),
-        pitch.cos() * yaw.cos(),
-    );
-    let distance = distance.clamp(*ORBIT_DISTANCE_RANGE.start(), *ORBIT_DISTANCE_RANGE.end());
-    Camera {
-        eye: target + dir * distance,
-        target,
+    Orbit {
+        yaw_deg,
+        pitch_deg,
+        distance,
+        pan: Vec3::ZERO,
         focal_mm,
     }
+    .camera_around(target)
 }
 
 impl CameraSettings {
@@ -128,28 +118,26 @@ impl CameraSettings {
         self.orbit_pan = d.orbit_pan;
     }
 
+    /// The orbit as the exporters place it (whether or not it is on).
+    pub fn orbit_view(&self) -> Orbit {
+        Orbit {
+            yaw_deg: self.orbit_yaw_deg,
+            pitch_deg: self.orbit_pitch_deg,
+            distance: self.orbit_distance,
+            pan: Vec3::from_array(self.orbit_pan),
+            focal_mm: self.focal(),
+        }
+    }
+
     /// The orbit target at `frame` of a take whose character origins are
     /// `path`: the character's hips plus the pan offset.
     pub fn orbit_target(&self, path: &[Vec3], frame: usize) -> Vec3 {
-        let at = path
-            .get(frame)
-            .or(path.last())
-            .copied()
-            .unwrap_or(Vec3::ZERO);
-        at + Vec3::Y * ORBIT_TARGET_HEIGHT + Vec3::from_array(self.orbit_pan)
+        self.orbit_view().target(path, frame)
     }
 
     /// The camera placed by the orbit mode, or None when it is off.
     pub fn orbit_camera(&self, path: &[Vec3], frame: usize) -> Option<Camera> {
-        self.orbit.then(|| {
-            orbit_camera(
-                self.orbit_target(path, frame),
-                self.orbit_yaw_deg,
-                self.orbit_pitch_deg,
-                self.orbit_distance,
-                self.focal(),
-            )
-        })
+        self.orbit.then(|| self.orbit_view().camera(path, frame))
     }
 
     /// Turns the orbit by a drag of (`dx`, `dy`) points.

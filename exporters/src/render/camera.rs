@@ -182,3 +182,66 @@ mod tests {
         assert_eq!(CameraPreset::parse("orbit"), None);
     }
 }
+
+/// Height of the orbit target above the character origin (the hips).
+pub const ORBIT_TARGET_HEIGHT: f32 = 0.9;
+/// Largest orbit pitch above or below the horizontal (degrees).
+pub const ORBIT_PITCH_LIMIT: f32 = 89.0;
+/// Orbit distances allowed (metres).
+pub const ORBIT_DISTANCE_RANGE: std::ops::RangeInclusive<f32> = 0.3..=200.0;
+
+/// An orbit camera (the editor's viewport, and the PNG frames it exports):
+/// the eye circles a target that follows the character, `distance` metres
+/// away at `yaw_deg` about +Y (0 = on +Z, 90 = on +X) and `pitch_deg`
+/// above the horizontal.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Orbit {
+    pub yaw_deg: f32,
+    pub pitch_deg: f32,
+    pub distance: f32,
+    /// Offset of the target from the character's hips (metres).
+    pub pan: Vec3,
+    /// 35 mm-equivalent focal length.
+    pub focal_mm: f32,
+}
+
+impl Orbit {
+    /// The target at `frame` of a take whose character origins are
+    /// `path`: the character's hips plus the pan offset (the last frame's
+    /// past the end).
+    pub fn target(&self, path: &[Vec3], frame: usize) -> Vec3 {
+        let at = path
+            .get(frame)
+            .or(path.last())
+            .copied()
+            .unwrap_or(Vec3::ZERO);
+        at + Vec3::Y * ORBIT_TARGET_HEIGHT + self.pan
+    }
+
+    /// The camera at `frame` of a take whose character origins are `path`.
+    pub fn camera(&self, path: &[Vec3], frame: usize) -> Camera {
+        self.camera_around(self.target(path, frame))
+    }
+
+    /// The camera looking at `target` (pitch and distance clamped).
+    pub fn camera_around(&self, target: Vec3) -> Camera {
+        let yaw = self.yaw_deg.to_radians();
+        let pitch = self
+            .pitch_deg
+            .clamp(-ORBIT_PITCH_LIMIT, ORBIT_PITCH_LIMIT)
+            .to_radians();
+        let dir = Vec3::new(
+            pitch.cos() * yaw.sin(),
+            pitch.sin(),
+            pitch.cos() * yaw.cos(),
+        );
+        let distance = self
+            .distance
+            .clamp(*ORBIT_DISTANCE_RANGE.start(), *ORBIT_DISTANCE_RANGE.end());
+        Camera {
+            eye: target + dir * distance,
+            target,
+            focal_mm: self.focal_mm,
+        }
+    }
+}
