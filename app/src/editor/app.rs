@@ -21,7 +21,6 @@ use super::files::{self, DialogOutcome, DialogPurpose, FileDialog, Opened};
 use super::inspector::inspector_ui;
 use super::pad::{PadPanel, PadView, pad_ui};
 use super::playback::Playback;
-use super::recording::{PadEvent, Recorder, RecorderConfig};
 use super::stats::FrameStats;
 use super::synth_worker::{
     self, LiveFrame, ModelInfo, ModelSource, Reply, SynthWorker, TakeMotion,
@@ -29,6 +28,7 @@ use super::synth_worker::{
 use super::timeline::{RecordingView, TimelineInput, TimelineState, timeline_ui};
 use super::timeline_map::TimelineView;
 use super::viewport::{CameraSettings, ViewContent, Viewport, viewport_ui};
+use fingerwalk_core::session::recorder::{PadEvent, Recorder, RecorderConfig};
 
 /// Ground metres per pad metre for new recordings and for drawing
 /// contacts on the pad (a 2 cm finger step is a 20 cm foot step).
@@ -77,8 +77,8 @@ struct LiveView {
 }
 
 struct ActiveRecording {
+    /// Its config's origin is the UI clock when recording started.
     recorder: Recorder,
-    start_time: f64,
     live: Option<LiveView>,
 }
 
@@ -115,7 +115,7 @@ pub struct Runtime {
     requested_revision: u64,
     recording: Option<ActiveRecording>,
     /// Interprets pad input when not recording, for the trails.
-    practice: Option<(Recorder, f64)>,
+    practice: Option<Recorder>,
     reference: Option<ReferenceClip>,
     show_reference: bool,
     file_dialog: Option<FileDialog>,
@@ -320,7 +320,7 @@ impl EditorApp {
             .show(ui, |ui| {
                 let recording = self.rt.recording.as_ref().map(|r| {
                     let rec = &r.recorder;
-                    let t = (now - r.start_time) as f32;
+                    let t = rec.take_time(now);
                     RecordingView {
                         elapsed_secs: t,
                         contacts: Foot::BOTH.map(|f| {
@@ -734,7 +734,7 @@ impl EditorApp {
         let session = self.rt.doc.session();
         let (feet, yaw) = match (&self.rt.recording, &self.rt.practice) {
             (Some(r), _) => (r.recorder.feet_down(), r.recorder.yaw_rad()),
-            (None, Some((p, _))) => (p.feet_down(), p.yaw_rad()),
+            (None, Some(p)) => (p.feet_down(), p.yaw_rad()),
             (None, None) => ([None, None], 0.0),
         };
         let selected = match self.rt.selection {
@@ -752,7 +752,7 @@ impl EditorApp {
         };
         let out = pad_ui(ui, &mut self.rt.pad, &view);
         cmds.extend(out.commands);
-        self.feed_pad(now, &out.events);
+        self.feed_pad(now, &out.events, out.steer_rad);
         ui.weak(
             "Touch: two fingers are the feet, a finger in the strip steers. \
              Mouse: left button = left foot, right button = right foot; A/D, arrows or the wheel steer.",
@@ -761,32 +761,33 @@ impl EditorApp {
 
     /// Gives pad events to the recorder, or to the practice recorder that
     /// draws the trails when not recording.
-    fn feed_pad(&mut self, now: f64, events: &[PadEvent]) {
-        if let Some(r) = &mut self.rt.recording {
-            let t = (now - r.start_time) as f32;
-            for e in events {
-                r.recorder.handle(t, *e);
+    fn feed_pad(&mut self, now: f64, events: &[PadEvent], steer_rad: f32) {
+        let recorder = if let Some(r) = &mut self.rt.recording {
+            &mut r.recorder
+        } else {
+            // The practice recorder restarts when idle, so it never grows.
+            let idle = self.rt.practice.as_ref().is_some_and(|p| {
+                p.feet_down() == [None, None] && now - p.config().origin_secs > 30.0
+            });
+            let has_input = !events.is_empty() || steer_rad != 0.0;
+            if idle || (self.rt.practice.is_none() && has_input) {
+                self.rt.practice = Some(Recorder::new(self.recorder_config(now)));
             }
-            return;
-        }
-        // The practice recorder restarts when idle, so it never grows.
-        let idle = self
-            .rt
-            .practice
-            .as_ref()
-            .is_some_and(|(p, start)| p.feet_down() == [None, None] && now - start > 30.0);
-        if idle || (self.rt.practice.is_none() && !events.is_empty()) {
-            self.rt.practice = Some((Recorder::new(self.recorder_config()), now));
-        }
-        if let Some((p, start)) = &mut self.rt.practice {
-            let t = (now - *start) as f32;
-            for e in events {
-                p.handle(t, *e);
+            match &mut self.rt.practice {
+                Some(p) => p,
+                None => return,
             }
+        };
+        for e in events {
+            recorder.handle(e);
+        }
+        if steer_rad != 0.0 {
+            recorder.steer(now, steer_rad);
         }
     }
 
-    fn recorder_config(&self) -> RecorderConfig {
+    /// The settings of a recording that starts at `now` (the UI clock).
+    fn recorder_config(&self, now: f64) -> RecorderConfig {
         let session = self.rt.doc.session();
         let fps = self.rt.model.as_ref().map_or(session.fps(), |m| m.fps);
         let style = session
@@ -804,6 +805,7 @@ impl EditorApp {
             style,
             start_yaw_rad: 0.0,
             name: String::new(),
+            origin_secs: now,
         }
     }
 
@@ -1066,13 +1068,13 @@ impl EditorApp {
         if self.rt.recording.is_some() {
             return;
         }
-        let config = self.recorder_config();
+        let now = ctx.input(|i| i.time);
+        let config = self.recorder_config(now);
         let style = config
             .style
             .as_ref()
             .and_then(|s| model.styles.iter().position(|x| x == s))
             .map_or(0, |i| i + 1);
-        let now = ctx.input(|i| i.time);
         let live = live_view(&model, self.rt.content_counter + 1_000_000);
         if let Some(w) = &self.rt.worker {
             w.live_start(style, config.start_yaw_rad);
@@ -1082,7 +1084,6 @@ impl EditorApp {
         self.rt.live_step_ms.clear();
         self.rt.recording = Some(ActiveRecording {
             recorder: Recorder::new(config),
-            start_time: now,
             live,
         });
         self.rt.status = Some((
@@ -1099,7 +1100,7 @@ impl EditorApp {
             w.live_stop();
         }
         let now = ctx.input(|i| i.time);
-        let t = (now - rec.start_time) as f32;
+        let t = rec.recorder.take_time(now);
         let n = self.rt.live_step_ms.len();
         if n > 0 {
             let mean = self.rt.live_step_ms.iter().sum::<f32>() / n as f32;
@@ -1115,7 +1116,7 @@ impl EditorApp {
         while self.recent_take_name_taken(take_no) {
             take_no += 1;
         }
-        match rec.recorder.finish(t) {
+        match rec.recorder.finish(now) {
             Ok(mut session) => {
                 session.metadata_mut().name = format!("take-{take_no}");
                 let contacts =
@@ -1142,8 +1143,7 @@ impl EditorApp {
         let Some(rec) = &mut self.rt.recording else {
             return;
         };
-        let t = (now - rec.start_time) as f32;
-        let frames = rec.recorder.advance(t);
+        let frames = rec.recorder.advance(now);
         if let Some(w) = &self.rt.worker {
             for (input, target) in frames {
                 w.live_step(input, target);

@@ -14,7 +14,6 @@ pub mod files;
 pub mod inspector;
 pub mod pad;
 pub mod playback;
-pub mod recording;
 mod smoke;
 pub mod stats;
 pub mod synth_worker;

@@ -2,15 +2,18 @@
 //! keyboard fallback, an alternate-feet mode for one button or a pen, the
 //! steering strip along the bottom, and fading trails (left foot green,
 //! right foot red). The pad only reports what fingers did
-//! ([`PadEvent`]s); which finger is which foot is decided by the
-//! [`super::recording::Recorder`], so recording and practice agree.
+//! ([`PadEvent`]s, in normalised pad positions); which finger is which
+//! foot is decided by the [`Recorder`](fingerwalk_core::session::recorder::Recorder),
+//! so recording and practice agree, and any other input source records the
+//! same way.
 //!
-//! | pad metres        | screen                               |
-//! | ----------------- | ------------------------------------ |
-//! | origin (0, 0)     | centre of the feet area (the root)   |
-//! | +x                | right                                |
-//! | +y (forward)      | up                                   |
-//! | [`PAD_HEIGHT_M`]  | the feet area's height               |
+//! | pad metres        | normalised | screen                               |
+//! | ----------------- | ---------- | ------------------------------------ |
+//! | origin (0, 0)     | (0, 0)     | centre of the feet area (the root)   |
+//! | +x                | +x         | right                                |
+//! | +y (forward)      | +y         | up                                   |
+//! | [`PAD_HEIGHT_M`]  | 1          | the feet area's height               |
+//! | y < -0.06         | y < -0.5   | the steering strip below it          |
 
 use std::collections::{BTreeSet, VecDeque};
 
@@ -18,11 +21,11 @@ use egui::{Color32, Pos2, Rect, Sense, Stroke, Vec2 as EVec2};
 use fingerwalk_core::session::{Contact, ContactId, Edit, Foot, FootPositionChange};
 use glam::Vec2;
 
-use super::commands::Command;
-use super::recording::PadEvent;
+pub use fingerwalk_core::session::recorder::PAD_HEIGHT_M;
+use fingerwalk_core::session::recorder::{PadEvent, PointerPhase};
 
-/// Height of the pad's feet area in pad metres (a phone-sized pad).
-pub const PAD_HEIGHT_M: f32 = 0.12;
+use super::commands::Command;
+
 /// Fraction of the pad's height that is the steering strip.
 const STRIP_FRACTION: f32 = 0.16;
 /// How long a trail point stays visible.
@@ -73,6 +76,12 @@ impl PadGeometry {
         )
     }
 
+    /// The normalised pad position of a screen point (the recorder's
+    /// coordinates: pad metres over [`PAD_HEIGHT_M`]).
+    pub fn normalised_from_screen(&self, p: Pos2) -> Vec2 {
+        self.pad_from_screen(p) / PAD_HEIGHT_M
+    }
+
     pub fn screen_from_pad(&self, v: Vec2) -> Pos2 {
         Pos2::new(
             self.centre.x + v.x / self.m_per_pt,
@@ -108,7 +117,11 @@ pub struct PadView<'a> {
 
 #[derive(Default)]
 pub struct PadOutput {
+    /// What the pointers did, stamped with the UI clock.
     pub events: Vec<PadEvent>,
+    /// Turn asked by the keys and the wheel this frame (radians, positive
+    /// turns left).
+    pub steer_rad: f32,
     pub commands: Vec<Command>,
 }
 
@@ -169,27 +182,32 @@ pub fn pad_ui(ui: &mut egui::Ui, pad: &mut PadPanel, view: &PadView<'_>) -> PadO
     let text_focus = ui.ctx().text_edit_focused();
 
     // Touches: the first ones that land on the pad are ours.
+    let event = |pointer: u64, phase: PointerPhase, p: Option<Pos2>| PadEvent {
+        pointer,
+        phase,
+        position: p.map_or(Vec2::NAN, |p| geo.normalised_from_screen(p)),
+        time_secs: view.now,
+    };
     for ev in &events {
         if let egui::Event::Touch { id, phase, pos, .. } = ev {
             pad.last_touch_time = Some(view.now);
             let finger = id.0.saturating_add(2_000_000);
-            let pad_m = geo.pad_from_screen(*pos);
+            let at = Some(*pos);
             match phase {
                 egui::TouchPhase::Start if rect.contains(*pos) => {
                     pad.touches.insert(finger);
                     let foot = view.alternate_feet.then(|| pad.next_alternate());
-                    out.events.push(PadEvent::Down {
-                        finger,
-                        pad_m,
-                        in_strip: geo.in_strip(*pos),
-                        foot,
-                    });
+                    out.events
+                        .push(event(finger, PointerPhase::Down { foot }, at));
                 }
                 egui::TouchPhase::Move if pad.touches.contains(&finger) => {
-                    out.events.push(PadEvent::Move { finger, pad_m });
+                    out.events.push(event(finger, PointerPhase::Move, at));
                 }
-                egui::TouchPhase::End | egui::TouchPhase::Cancel if pad.touches.remove(&finger) => {
-                    out.events.push(PadEvent::Up { finger, pad_m });
+                egui::TouchPhase::End if pad.touches.remove(&finger) => {
+                    out.events.push(event(finger, PointerPhase::Up, at));
+                }
+                egui::TouchPhase::Cancel if pad.touches.remove(&finger) => {
+                    out.events.push(event(finger, PointerPhase::Cancel, at));
                 }
                 _ => {}
             }
@@ -247,25 +265,17 @@ pub fn pad_ui(ui: &mut egui::Ui, pad: &mut PadPanel, view: &PadView<'_>) -> PadO
                         Foot::Right
                     };
                     pad.mouse_down[k] = true;
-                    out.events.push(PadEvent::Down {
-                        finger,
-                        pad_m: geo.pad_from_screen(p),
-                        in_strip: geo.in_strip(p),
-                        foot: Some(foot),
-                    });
+                    let phase = PointerPhase::Down { foot: Some(foot) };
+                    out.events.push(event(finger, phase, Some(p)));
                 }
                 (true, true, Some(p)) => {
-                    out.events.push(PadEvent::Move {
-                        finger,
-                        pad_m: geo.pad_from_screen(p.clamp(rect.min, rect.max)),
-                    });
+                    let p = p.clamp(rect.min, rect.max);
+                    out.events.push(event(finger, PointerPhase::Move, Some(p)));
                 }
                 (true, false, p) => {
                     pad.mouse_down[k] = false;
-                    let pad_m = p.map_or(Vec2::NAN, |p| {
-                        geo.pad_from_screen(p.clamp(rect.min, rect.max))
-                    });
-                    out.events.push(PadEvent::Up { finger, pad_m });
+                    let p = p.map(|p| p.clamp(rect.min, rect.max));
+                    out.events.push(event(finger, PointerPhase::Up, p));
                 }
                 _ => {}
             }
@@ -281,16 +291,10 @@ pub fn pad_ui(ui: &mut egui::Ui, pad: &mut PadPanel, view: &PadView<'_>) -> PadO
             )
         });
         let dir = f32::from(u8::from(left)) - f32::from(u8::from(right));
-        if dir != 0.0 {
-            out.events.push(PadEvent::Steer {
-                delta_rad: dir * KEY_STEER_RAD_PER_SEC * dt,
-            });
-        }
+        out.steer_rad += dir * KEY_STEER_RAD_PER_SEC * dt;
     }
     if response.hovered() && scroll.y != 0.0 {
-        out.events.push(PadEvent::Steer {
-            delta_rad: scroll.y * WHEEL_STEER_RAD_PER_PT,
-        });
+        out.steer_rad += scroll.y * WHEEL_STEER_RAD_PER_PT;
     }
 
     update_trails(pad, view, scale);
@@ -442,5 +446,11 @@ mod tests {
         assert!(g.pad_from_screen(c - EVec2::new(0.0, 10.0)).y > 0.0);
         assert!(g.in_strip(Pos2::new(100.0, 415.0)));
         assert!(!g.in_strip(c));
+        // The strip on screen is the recorder's strip: normalised y < -0.5.
+        let strip_top = Pos2::new(100.0, g.strip.min.y);
+        let n = |dy: f32| g.normalised_from_screen(strip_top + EVec2::new(0.0, dy)).y;
+        assert!((n(0.0) + 0.5).abs() < 1e-5, "{}", n(0.0));
+        assert!(n(1.0) < fingerwalk_core::session::recorder::STRIP_TOP);
+        assert!(n(-1.0) > fingerwalk_core::session::recorder::STRIP_TOP);
     }
 }

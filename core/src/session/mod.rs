@@ -1,7 +1,8 @@
 //! The session (a take): per-foot contact intervals with the pad positions
 //! of the planted fingers, the steering curve, style and pad scale, the raw
-//! touch log and metadata; its `.fwalk.json` file format; and the edit
-//! commands with undo that the editor drives.
+//! touch log and metadata; its `.fwalk.json` file format; the edit
+//! commands with undo that the editor drives; and the [`recorder`] that
+//! turns pad input into a take.
 //!
 //! A [`Session`] is always valid: it is built by [`Session::from_parts`] or
 //! [`Session::load`] (both run [`Session::validate`]) and changed only
@@ -15,6 +16,7 @@
 mod edit;
 mod json;
 mod model;
+pub mod recorder;
 mod steering;
 
 pub use edit::{ContactEdge, Edit, EditRefused, Editor, FootPositionChange};

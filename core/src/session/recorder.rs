@@ -1,18 +1,42 @@
-//! Turning finger input into a take while recording: contact intervals
-//! from touch-down to lift-off with their pad samples, the steering curve
-//! from the third finger (or keys, or the wheel), and the raw touch log.
-//! Pure (no egui): the pad panel feeds it [`PadEvent`]s with times, and it
-//! hands out one [`InputFrame`] per recorded frame for the live stream.
+//! Recording: what fingers do on a pad becomes a take. Contact intervals
+//! run from touch-down to lift-off with their pad samples, the steering
+//! curve comes from a finger in the steering strip (or keys, or the
+//! wheel), and the raw touch log is kept.
+//!
+//! UI-free: any input source (touch on the editor's pad, the mouse, a
+//! phone used as a remote pad) reports the same [`PadEvent`]s, and the
+//! [`Recorder`] decides which finger is which foot, so that every source
+//! records the same way. While recording it hands out one [`InputFrame`]
+//! per frame for the live synthesis stream.
+//!
+//! Pad coordinates of an event are normalised by the pad's feet area:
+//!
+//! | normalised pad position   | meaning                                       |
+//! | ------------------------- | --------------------------------------------- |
+//! | (0, 0)                    | centre of the feet area (the character root)  |
+//! | +x                        | right                                         |
+//! | +y                        | forward (up on the screen)                    |
+//! | y from -0.5 to 0.5        | the feet area's height (x in the same unit)   |
+//! | y below -0.5              | the steering strip along the pad's bottom     |
+//!
+//! One normalised unit is [`PAD_HEIGHT_M`] pad metres (a phone-sized
+//! pad); the session's pad-to-ground scale turns pad metres into ground
+//! metres.
 
 use std::collections::BTreeMap;
 
-use fingerwalk_core::features::InputFrame;
-use fingerwalk_core::session::{
+use glam::Vec2;
+
+use super::{
     Contact, ContactId, Contacts, Foot, Interpolation, Invalid, Metadata, PadSample, Session,
     SessionParts, SteeringKey, TouchEvent, TouchPhase,
 };
-use glam::Vec2;
+use crate::features::InputFrame;
 
+/// Height of the pad's feet area in pad metres: one normalised unit.
+pub const PAD_HEIGHT_M: f32 = 0.12;
+/// Normalised pad positions below this `y` are in the steering strip.
+pub const STRIP_TOP: f32 = -0.5;
 /// Pad metres of horizontal steering-finger motion per radian of turn: a
 /// 10 cm swipe across the strip turns about 90 degrees.
 pub const STEER_RAD_PER_PAD_M: f32 = 15.0;
@@ -30,33 +54,49 @@ pub struct RecorderConfig {
     pub style: Option<String>,
     pub start_yaw_rad: f32,
     pub name: String,
+    /// When the take starts, on the input source's clock (seconds): event
+    /// times are counted from here.
+    pub origin_secs: f64,
 }
 
-/// One thing a finger (or the mouse, or a key) did on the pad.
+/// What a pointer did.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum PadEvent {
-    /// A finger touched the pad at `pad_m` (pad metres, x right, y up).
-    /// `in_strip`: it landed in the steering strip. `foot`: the foot it
-    /// must be (mouse buttons, alternate-feet mode), or None to choose by
-    /// side.
-    Down {
-        finger: u64,
-        pad_m: Vec2,
-        in_strip: bool,
-        foot: Option<Foot>,
-    },
-    Move {
-        finger: u64,
-        pad_m: Vec2,
-    },
-    Up {
-        finger: u64,
-        pad_m: Vec2,
-    },
-    /// Turn by `delta_rad` (keys, wheel); positive turns left.
-    Steer {
-        delta_rad: f32,
-    },
+pub enum PointerPhase {
+    /// It touched the pad. `foot`: the foot it must be (mouse buttons,
+    /// alternate-feet mode), or None to choose by side.
+    Down { foot: Option<Foot> },
+    /// It moved while down.
+    Move,
+    /// It lifted at this position.
+    Up,
+    /// The system took the touch away (a gesture, a lost connection): it
+    /// is lifted where it last was.
+    Cancel,
+}
+
+/// One thing a pointer (a finger, a mouse button, a pen) did on a pad: the
+/// one event type every input source feeds the [`Recorder`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PadEvent {
+    /// The pointer or touch id, unique among the pointers down at once.
+    pub pointer: u64,
+    pub phase: PointerPhase,
+    /// Normalised pad position (see the module docs).
+    pub position: Vec2,
+    /// When, on the input source's clock (seconds).
+    pub time_secs: f64,
+}
+
+impl PadEvent {
+    /// The position in pad metres.
+    pub fn pad_m(&self) -> Vec2 {
+        self.position * PAD_HEIGHT_M
+    }
+
+    /// Whether the position is in the steering strip.
+    pub fn in_strip(&self) -> bool {
+        self.position.y < STRIP_TOP
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -150,23 +190,26 @@ impl Recorder {
         self.open[foot.index()].as_ref().map(|c| c.start_secs)
     }
 
-    /// Handles one event at `time_secs` (seconds since the take started;
-    /// times are clamped so that they never run backwards).
-    pub fn handle(&mut self, time_secs: f32, event: PadEvent) {
-        let t = self.clock(time_secs);
+    /// Seconds since the take started of a time on the source's clock.
+    pub fn take_time(&self, time_secs: f64) -> f32 {
+        (time_secs - self.config.origin_secs) as f32
+    }
+
+    /// Handles one pointer event (times are clamped so that they never
+    /// run backwards; a non-finite position is ignored, or on lift-off
+    /// replaced by the last one).
+    pub fn handle(&mut self, event: &PadEvent) {
+        let t = self.clock(self.take_time(event.time_secs));
         let scale = self.config.pad_to_ground_scale;
-        match event {
-            PadEvent::Down {
-                finger,
-                pad_m,
-                in_strip,
-                foot,
-            } => {
+        let finger = event.pointer;
+        let pad_m = event.pad_m();
+        match event.phase {
+            PointerPhase::Down { foot } => {
                 if self.fingers.contains_key(&finger) || !finite(pad_m) {
                     return;
                 }
                 self.log(t, finger, TouchPhase::Down, pad_m);
-                let role = self.assign(pad_m, in_strip, foot);
+                let role = self.assign(pad_m, event.in_strip(), foot);
                 self.fingers.insert(
                     finger,
                     Finger {
@@ -189,7 +232,7 @@ impl Recorder {
                     });
                 }
             }
-            PadEvent::Move { finger, pad_m } => {
+            PointerPhase::Move => {
                 if !finite(pad_m) {
                     return;
                 }
@@ -210,34 +253,42 @@ impl Recorder {
                     s.last_pad_m = pad_m;
                 }
             }
-            PadEvent::Up { finger, pad_m } => {
+            PointerPhase::Up | PointerPhase::Cancel => {
                 let Some(state) = self.fingers.remove(&finger) else {
                     return;
                 };
-                let pad_m = if finite(pad_m) {
+                let pad_m = if finite(pad_m) && event.phase == PointerPhase::Up {
                     pad_m
                 } else {
                     state.last_pad_m
                 };
-                self.log(t, finger, TouchPhase::Up, pad_m);
-                if let Role::Foot(f) = state.role {
-                    self.sample(f, t, pad_m * scale);
-                    self.close(f, t);
-                }
-            }
-            PadEvent::Steer { delta_rad } => {
-                if delta_rad.is_finite() {
-                    self.yaw_rad += delta_rad;
-                }
+                self.lift(t, finger, state, pad_m);
             }
         }
     }
 
+    /// Turns by `delta_rad` at `time_secs` (keys, the wheel); positive
+    /// turns left. A non-finite turn is ignored.
+    pub fn steer(&mut self, time_secs: f64, delta_rad: f32) {
+        self.clock(self.take_time(time_secs));
+        if delta_rad.is_finite() {
+            self.yaw_rad += delta_rad;
+        }
+    }
+
+    fn lift(&mut self, t: f32, finger: u64, state: Finger, pad_m: Vec2) {
+        self.log(t, finger, TouchPhase::Up, pad_m);
+        if let Role::Foot(f) = state.role {
+            self.sample(f, t, pad_m * self.config.pad_to_ground_scale);
+            self.close(f, t);
+        }
+    }
+
     /// The network inputs of every frame whose time has passed by
-    /// `time_secs` and was not handed out yet (frames 1, 2, ...: the stream
+    /// `time_secs` (the source's clock) and was not handed out yet (frames 1, 2, ...: the stream
     /// starts at frame 0), each with the target facing to steer towards.
-    pub fn advance(&mut self, time_secs: f32) -> Vec<(InputFrame, f32)> {
-        let t = self.clock(time_secs);
+    pub fn advance(&mut self, time_secs: f64) -> Vec<(InputFrame, f32)> {
+        let t = self.clock(self.take_time(time_secs));
         let fps = self.config.fps;
         let mut out = Vec::new();
         while (self.frames_out as f32) / fps <= t {
@@ -259,20 +310,15 @@ impl Recorder {
         out
     }
 
-    /// Ends the take at `time_secs`: feet still down are lifted there, and
-    /// the take becomes a session (at least two frames long).
-    pub fn finish(mut self, time_secs: f32) -> Result<Session, Invalid> {
+    /// Ends the take at `time_secs` (the source's clock): feet still down
+    /// are lifted there, and the take becomes a session (at least two
+    /// frames long).
+    pub fn finish(mut self, time_secs: f64) -> Result<Session, Invalid> {
         let fps = self.config.fps;
-        let t = self.clock(time_secs).max(1.0 / fps);
-        let fingers: Vec<(u64, Finger)> = self.fingers.iter().map(|(k, v)| (*k, *v)).collect();
-        for (finger, state) in fingers {
-            self.handle(
-                t,
-                PadEvent::Up {
-                    finger,
-                    pad_m: state.last_pad_m,
-                },
-            );
+        let t = self.clock(self.take_time(time_secs)).max(1.0 / fps);
+        self.last_time_secs = t;
+        for (finger, state) in std::mem::take(&mut self.fingers) {
+            self.lift(t, finger, state, state.last_pad_m);
         }
         let last_frame = (t * fps).floor() as usize;
         self.key_frame(last_frame);
@@ -424,140 +470,4 @@ fn finite(v: Vec2) -> bool {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn rec() -> Recorder {
-        Recorder::new(RecorderConfig {
-            fps: 30.0,
-            pad_to_ground_scale: 10.0,
-            style: None,
-            start_yaw_rad: 0.0,
-            name: "test".into(),
-        })
-    }
-
-    fn down(finger: u64, x: f32, y: f32) -> PadEvent {
-        PadEvent::Down {
-            finger,
-            pad_m: Vec2::new(x, y),
-            in_strip: false,
-            foot: None,
-        }
-    }
-
-    #[test]
-    fn two_fingers_make_alternating_contacts() {
-        let mut r = rec();
-        r.handle(0.0, down(1, -0.01, 0.02));
-        r.handle(
-            0.3,
-            PadEvent::Move {
-                finger: 1,
-                pad_m: Vec2::new(-0.01, -0.01),
-            },
-        );
-        // Frames handed out reflect the fingers at the time of the call.
-        let frames = r.advance(0.35);
-        assert_eq!(frames.len(), 10);
-        assert!(frames.iter().all(|(f, _)| f.contact[0] && !f.contact[1]));
-        assert!((frames[0].0.pad[0] - Vec2::new(-0.1, -0.1)).length() < 1e-5);
-        r.handle(0.4, down(2, 0.01, 0.03));
-        r.handle(
-            0.5,
-            PadEvent::Up {
-                finger: 1,
-                pad_m: Vec2::new(-0.01, -0.02),
-            },
-        );
-        let frames = r.advance(0.5);
-        assert_eq!(frames.len(), 5);
-        assert!(frames.iter().all(|(f, _)| !f.contact[0] && f.contact[1]));
-        r.handle(
-            0.9,
-            PadEvent::Up {
-                finger: 2,
-                pad_m: Vec2::new(0.01, -0.02),
-            },
-        );
-        let s = r.finish(1.0).unwrap();
-        assert_eq!(s.contacts(Foot::Left).len(), 1);
-        assert_eq!(s.contacts(Foot::Right).len(), 1);
-        let l = &s.contacts(Foot::Left)[0];
-        assert_eq!((l.start_secs, l.end_secs), (0.0, 0.5));
-        // Ground metres: pad metres times the scale.
-        assert!((l.samples[0].pad_position - Vec2::new(-0.1, 0.2)).length() < 1e-5);
-        assert_eq!(s.touch_log().map(<[_]>::len), Some(5));
-        assert!((s.duration_secs() - 1.0).abs() < 1e-6);
-    }
-
-    #[test]
-    fn the_strip_finger_steers() {
-        let mut r = rec();
-        r.handle(
-            0.0,
-            PadEvent::Down {
-                finger: 7,
-                pad_m: Vec2::new(0.0, -0.05),
-                in_strip: true,
-                foot: None,
-            },
-        );
-        r.advance(0.5);
-        r.handle(
-            0.5,
-            PadEvent::Move {
-                finger: 7,
-                pad_m: Vec2::new(-0.05, -0.05),
-            },
-        );
-        assert!(r.yaw_rad() > 0.7, "moving left turns left: {}", r.yaw_rad());
-        r.advance(1.0);
-        let s = r.finish(1.0).unwrap();
-        assert!(s.contacts(Foot::Left).is_empty());
-        assert!(s.steering().keys().len() >= 2);
-        assert!((s.facing_at(1.0) - 0.75).abs() < 1e-3);
-        assert!(s.facing_at(0.2).abs() < 1e-3, "held until the turn");
-    }
-
-    #[test]
-    fn quick_relanding_does_not_overlap() {
-        let mut r = rec();
-        r.handle(0.0, down(1, -0.01, 0.0));
-        r.handle(
-            0.2,
-            PadEvent::Up {
-                finger: 1,
-                pad_m: Vec2::new(-0.01, 0.0),
-            },
-        );
-        r.handle(0.2, down(3, -0.01, 0.0));
-        r.handle(
-            0.1,
-            PadEvent::Steer {
-                delta_rad: f32::NAN,
-            },
-        );
-        let s = r.finish(0.5).unwrap();
-        assert_eq!(s.contacts(Foot::Left).len(), 2);
-    }
-
-    #[test]
-    fn mouse_buttons_pick_the_foot() {
-        let mut r = rec();
-        r.handle(
-            0.0,
-            PadEvent::Down {
-                finger: 100,
-                pad_m: Vec2::new(-0.02, 0.0),
-                in_strip: true,
-                foot: Some(Foot::Right),
-            },
-        );
-        assert!(r.feet_down()[1].is_some());
-        r.handle(0.1, PadEvent::Steer { delta_rad: 0.2 });
-        let s = r.finish(0.3).unwrap();
-        assert_eq!(s.contacts(Foot::Right).len(), 1);
-        assert!((s.facing_at(0.3) - 0.2).abs() < 1e-4);
-    }
-}
+mod tests;
