@@ -2,16 +2,57 @@
 //! session is taken from the mocap, re-synthesized and compared with the
 //! mocap (DESIGN.md "Metrics"). The mocap's own row is the reference; the
 //! raw network output and the foot-locked output are both reported.
+//!
+//! Three conditions (`--conditions`): `mocap` starts from the take's first
+//! frame (the top-level rows, as before), `standing` from the model's
+//! standing pose (as a user meets it), `noisy` from standing with
+//! finger-like noise on the session ([`metrics::noise`]).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context as _, bail};
-use fingerwalk_core::metrics::{self, Metrics, Sums};
+use fingerwalk_core::metrics::{self, ClipMeasures, Metrics, MotionReport, NoiseParams};
+use fingerwalk_core::mocap_session::session_inputs;
 use fingerwalk_core::synth::{self, SynthOptions};
 use fingerwalk_core::{bvh, features, mocap_session};
 
 use super::{dataset, model_arg};
+
+/// How a take is synthesized for measuring.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Condition {
+    /// From the take's first frame (pose and speed), as training windows
+    /// start.
+    Mocap,
+    /// From the model's standing pose, as a user meets it.
+    Standing,
+    /// From standing, with finger-like noise on the session.
+    Noisy,
+}
+
+impl Condition {
+    pub const ALL: [Condition; 3] = [Condition::Mocap, Condition::Standing, Condition::Noisy];
+
+    /// The JSON key (`from_mocap` rows are the top-level ones).
+    fn key(self) -> &'static str {
+        match self {
+            Condition::Mocap => "from_mocap",
+            Condition::Standing => "from_standing",
+            Condition::Noisy => "noisy",
+        }
+    }
+
+    fn describe(self) -> &'static str {
+        match self {
+            Condition::Mocap => "start from the take's first frame",
+            Condition::Standing => "start from the standing pose",
+            Condition::Noisy => {
+                "from standing, noise: contacts +-1 frame, 3 cm a step, stride 0.85..1.15"
+            }
+        }
+    }
+}
 
 pub struct Args<'a> {
     pub bvh: &'a Path,
@@ -20,61 +61,178 @@ pub struct Args<'a> {
     /// Only the validation takes of the dataset split.
     pub validation_only: bool,
     pub limit: Option<usize>,
+    /// Which conditions, in the order given (duplicates ignored).
+    pub conditions: &'a [Condition],
+}
+
+/// One condition of one clip.
+struct Run {
+    raw: ClipMeasures,
+    cleaned: ClipMeasures,
+    /// The stride factor of the noise (noisy only).
+    stride_factor: Option<f32>,
+    shifted_ends: Option<usize>,
 }
 
 struct ClipResult {
     name: String,
     frames: usize,
-    reference: Sums,
-    raw: Sums,
-    cleaned: Sums,
+    reference: ClipMeasures,
+    /// In the order of [`Args::conditions`].
+    runs: Vec<Run>,
     secs: f64,
 }
 
-fn eval_clip(model: &mut synth::Model, path: &Path) -> anyhow::Result<ClipResult> {
+fn eval_clip(
+    model: &mut synth::Model,
+    path: &Path,
+    conditions: &[Condition],
+) -> anyhow::Result<ClipResult> {
     let start = Instant::now();
     let mocap = bvh::read_file(path, bvh::ReadOptions::default())?;
     let feats = features::compute(&mocap).with_context(|| path.display().to_string())?;
     // Errors of the later steps do not know the file: name it here.
     let named = |e: &dyn std::fmt::Display| anyhow::anyhow!("{}: {e}", path.display());
     let session = mocap_session::session_from_motion(&mocap, &feats).map_err(|e| named(&e))?;
-    // Start from the clip's own first frame (pose and speed), as training
-    // windows do: a run clip starts mid-stride, not from standing.
-    let rig = fingerwalk_core::rig::Rig::detect(mocap.skeleton()).map_err(|e| named(&e))?;
-    let layout = fingerwalk_core::pose::StateLayout::new(mocap.skeleton(), &rig);
-    let dim = layout.dim();
-    let first = synth::Start {
-        state: layout.states(&mocap, &feats)[..dim].to_vec(),
-        root_delta: feats.root_delta(0),
-    };
-    let result = synth::synthesize_from(
-        model,
-        &session,
-        SynthOptions { foot_lock: true },
-        Some(&first),
-    )
-    .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-    let inputs = &result.inputs;
+    let inputs = session_inputs(&session);
+    let reference = metrics::measure(&mocap, &inputs, &mocap, &feats).map_err(|e| named(&e))?;
+    let options = SynthOptions { foot_lock: true };
+    let mut runs = Vec::new();
+    for &c in conditions {
+        let (result, noise) = match c {
+            Condition::Mocap => {
+                // Start from the clip's own first frame (pose and speed), as
+                // training windows do: a run clip starts mid-stride.
+                let rig =
+                    fingerwalk_core::rig::Rig::detect(mocap.skeleton()).map_err(|e| named(&e))?;
+                let layout = fingerwalk_core::pose::StateLayout::new(mocap.skeleton(), &rig);
+                let dim = layout.dim();
+                let first = synth::Start {
+                    state: layout.states(&mocap, &feats)[..dim].to_vec(),
+                    root_delta: feats.root_delta(0),
+                };
+                let r = synth::synthesize_from(model, &session, options, Some(&first));
+                (r, None)
+            }
+            Condition::Standing => (synth::synthesize(model, &session, options), None),
+            Condition::Noisy => {
+                let (noisy, applied) =
+                    metrics::with_noise(&session, &NoiseParams::finger_like(mocap.name()))
+                        .map_err(|e| named(&e))?;
+                (synth::synthesize(model, &noisy, options), Some(applied))
+            }
+        };
+        let result = result.map_err(|e| named(&e))?;
+        let measure = |m| metrics::measure(m, &result.inputs, &mocap, &feats);
+        runs.push(Run {
+            raw: measure(&result.raw).map_err(|e| named(&e))?,
+            cleaned: measure(&result.cleaned).map_err(|e| named(&e))?,
+            stride_factor: noise.map(|n| n.stride_factor),
+            shifted_ends: noise.map(|n| n.shifted_ends),
+        });
+    }
     Ok(ClipResult {
         name: mocap.name().to_string(),
         frames: inputs.len(),
-        reference: metrics::evaluate(&mocap, inputs, &mocap, &feats).map_err(|e| named(&e))?,
-        raw: metrics::evaluate(&result.raw, inputs, &mocap, &feats).map_err(|e| named(&e))?,
-        cleaned: metrics::evaluate(&result.cleaned, inputs, &mocap, &feats)
-            .map_err(|e| named(&e))?,
+        reference,
+        runs,
         secs: start.elapsed().as_secs_f64(),
     })
 }
 
+const LABEL: usize = 30;
+
 fn row(label: &str, m: &Metrics) -> String {
     let v = m.values();
     format!(
-        "{label:<44} {:>8.3} {:>8.3} {:>9.2} {:>8.2} {:>8.2} {:>8.2}",
+        "{label:<LABEL$} {:>8.3} {:>8.3} {:>9.2} {:>8.2} {:>8.2} {:>8.2}",
         v[0], v[1], v[2], v[3], v[4], v[5]
     )
 }
 
+fn metrics_header() -> String {
+    format!(
+        "{:<LABEL$} {:>8} {:>8} {:>9} {:>8} {:>8} {:>8}\n{:<LABEL$} {:>8} {:>8} {:>9} {:>8} {:>8} {:>8}",
+        "",
+        "skate",
+        "F1",
+        "place",
+        "facing",
+        "drift",
+        "mpjpe",
+        "",
+        "cm/frame",
+        "",
+        "cm",
+        "deg",
+        "cm/m",
+        "cm"
+    )
+}
+
+/// The motion measures' columns: (header, unit, value).
+fn motion_columns(r: &MotionReport) -> [(&'static str, &'static str, Option<f64>); 12] {
+    [
+        ("feet99", "cm/f2", r.feet_accel_p99_cm_per_frame2),
+        ("feet99x", "", r.feet_accel_p99_ratio),
+        ("jump", "cm/f2", r.feet_jump_max_cm),
+        ("jumpx", "", r.feet_jump_ratio),
+        ("toe", "cm/f", r.toe_slide_weighted_cm_per_frame),
+        ("toex", "", r.toe_slide_ratio),
+        ("hands99x", "", r.hands_accel_p99_ratio),
+        ("spreadx", "", r.joint_velocity_spread_ratio),
+        ("rundrift", "cm/m", r.run_drift_cm_per_m),
+        ("st.hips", "cm/s", r.standing_hips_speed_cm_per_s),
+        ("st.feet", "cm/f", r.standing_feet_move_cm_per_frame),
+        ("st.hands", "below", r.standing_hands_below_chest),
+    ]
+}
+
+fn motion_header() -> String {
+    let cols = motion_columns(&MotionReport::default());
+    let mut a = format!("{:<LABEL$}", "");
+    let mut b = format!("{:<LABEL$}", "");
+    for (h, u, _) in cols {
+        a.push_str(&format!(" {h:>8}"));
+        b.push_str(&format!(" {u:>8}"));
+    }
+    format!("{a}\n{b}")
+}
+
+fn motion_row(label: &str, r: &MotionReport) -> String {
+    let mut s = format!("{label:<LABEL$}");
+    for (_, _, v) in motion_columns(r) {
+        match v {
+            Some(v) => s.push_str(&format!(" {v:>8.3}")),
+            None => s.push_str(&format!(" {:>8}", "-")),
+        }
+    }
+    s
+}
+
+/// One JSON row: the DESIGN metrics and the motion measures.
+fn obj(m: &ClipMeasures, mocap: &ClipMeasures) -> anyhow::Result<serde_json::Value> {
+    let mut o = serde_json::Map::new();
+    for (k, v) in metrics::KEYS.iter().zip(m.sums.metrics().values()) {
+        o.insert(k.to_string(), serde_json::json!(v));
+    }
+    let serde_json::Value::Object(extra) = serde_json::to_value(m.report(mocap))? else {
+        bail!("the motion measures did not serialize as an object");
+    };
+    o.extend(extra);
+    Ok(serde_json::Value::Object(o))
+}
+
 pub fn run(a: Args<'_>) -> anyhow::Result<()> {
+    let mut conditions: Vec<Condition> = Vec::new();
+    for &c in a.conditions {
+        if !conditions.contains(&c) {
+            conditions.push(c);
+        }
+    }
+    if conditions.is_empty() {
+        bail!("--conditions: give at least one of mocap, standing, noisy");
+    }
     let mut files: Vec<PathBuf> = std::fs::read_dir(a.bvh)
         .with_context(|| format!("{}: cannot read the folder", a.bvh.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
@@ -109,13 +267,14 @@ pub fn run(a: Args<'_>) -> anyhow::Result<()> {
         for t in 0..threads {
             let files = &files;
             let model_dir = model_dir.clone();
+            let conditions = &conditions;
             handles.push(s.spawn(
                 move || -> anyhow::Result<Vec<(usize, anyhow::Result<ClipResult>)>> {
                     let mut model = model_arg::load(model_dir.as_deref())?;
                     Ok((t..files.len())
                         .step_by(threads)
                         .map(|i| {
-                            let r = eval_clip(&mut model, &files[i]);
+                            let r = eval_clip(&mut model, &files[i], conditions);
                             eprintln!(
                                 "eval: {}",
                                 files[i]
@@ -143,58 +302,113 @@ pub fn run(a: Args<'_>) -> anyhow::Result<()> {
     for r in results {
         clips.push(r.ok_or_else(|| anyhow::anyhow!("a clip was not evaluated"))??);
     }
-    let (mut reference, mut raw, mut cleaned) = (Sums::default(), Sums::default(), Sums::default());
+    let mut reference = ClipMeasures::default();
+    let mut totals: Vec<(ClipMeasures, ClipMeasures)> =
+        conditions.iter().map(|_| Default::default()).collect();
     for c in &clips {
         reference.add(&c.reference);
-        raw.add(&c.raw);
-        cleaned.add(&c.cleaned);
+        for (t, r) in totals.iter_mut().zip(&c.runs) {
+            t.0.add(&r.raw);
+            t.1.add(&r.cleaned);
+        }
     }
     let frames: usize = clips.iter().map(|c| c.frames).sum();
+    // The per-clip table: the mocap start where it was run (as before),
+    // else the first condition.
+    let main = conditions
+        .iter()
+        .position(|&c| c == Condition::Mocap)
+        .unwrap_or(0);
     println!(
-        "{:<44} {:>8} {:>8} {:>9} {:>8} {:>8} {:>8}",
-        "clip (synth, foot-locked)", "skate", "F1", "place", "facing", "drift", "mpjpe"
+        "clips, synth (foot-locked), {}: {}",
+        conditions[main].key(),
+        conditions[main].describe()
     );
-    println!(
-        "{:<44} {:>8} {:>8} {:>9} {:>8} {:>8} {:>8}",
-        "", "cm/frame", "", "cm", "deg", "cm/m", "cm"
-    );
+    println!("{}", metrics_header());
     for c in &clips {
-        println!("{}", row(&c.name, &c.cleaned.metrics()));
+        println!("{}", row(&c.name, &c.runs[main].cleaned.sums.metrics()));
     }
-    println!("{}", "-".repeat(44 + 6 * 9 + 1));
-    println!("{}", row("reference (mocap)", &reference.metrics()));
-    println!("{}", row("synth_raw (networks only)", &raw.metrics()));
-    println!("{}", row("synth (foot-locked)", &cleaned.metrics()));
+    let rule = "-".repeat(LABEL + 6 * 9 + 1);
+    println!("{rule}");
+    let ref_report = reference.report(&reference);
+    for (ci, &cond) in conditions.iter().enumerate() {
+        let (raw, cleaned) = &totals[ci];
+        println!();
+        println!("== {}: {} ==", cond.key(), cond.describe());
+        println!("{}", metrics_header());
+        println!("{}", row("reference (mocap)", &reference.sums.metrics()));
+        println!("{}", row("synth_raw (networks only)", &raw.sums.metrics()));
+        println!("{}", row("synth (foot-locked)", &cleaned.sums.metrics()));
+        println!("{}", motion_header());
+        println!("{}", motion_row("reference (mocap)", &ref_report));
+        println!("{}", motion_row("synth_raw", &raw.report(&reference)));
+        println!("{}", motion_row("synth", &cleaned.report(&reference)));
+    }
     let secs = start.elapsed().as_secs_f64();
+    println!();
     println!(
-        "{} clips, {} frames, {:.1} s ({:.0} frames/s over {} threads)",
+        "{} clips, {} frames, {} condition(s), {:.1} s ({:.0} frames/s over {} threads)",
         clips.len(),
         frames,
+        conditions.len(),
         secs,
-        frames as f64 / secs,
+        (frames * conditions.len()) as f64 / secs,
         threads
     );
     if let Some(path) = a.json {
-        let obj = |m: &Metrics| {
-            let mut o = serde_json::Map::new();
-            for (k, v) in metrics::KEYS.iter().zip(m.values()) {
-                o.insert(k.to_string(), serde_json::json!(v));
-            }
-            serde_json::Value::Object(o)
+        let pair = |raw: &ClipMeasures, cleaned: &ClipMeasures, mocap: &ClipMeasures| {
+            anyhow::Ok(serde_json::json!({
+                "synth": obj(cleaned, mocap)?,
+                "synth_raw": obj(raw, mocap)?,
+            }))
         };
-        let json = serde_json::json!({
-            "clips": clips.len(),
-            "frames": frames,
-            "synth": obj(&cleaned.metrics()),
-            "synth_raw": obj(&raw.metrics()),
-            "reference": obj(&reference.metrics()),
-            "per_clip": clips.iter().map(|c| serde_json::json!({
-                "name": c.name, "frames": c.frames, "seconds": c.secs,
-                "synth": obj(&c.cleaned.metrics()), "synth_raw": obj(&c.raw.metrics()),
-                "reference": obj(&c.reference.metrics()),
-            })).collect::<Vec<_>>(),
-        });
-        let mut text = serde_json::to_string_pretty(&json)?;
+        let mut top = serde_json::Map::new();
+        top.insert("clips".into(), serde_json::json!(clips.len()));
+        top.insert("frames".into(), serde_json::json!(frames));
+        top.insert(
+            "conditions".into(),
+            serde_json::json!(conditions.iter().map(|c| c.key()).collect::<Vec<_>>()),
+        );
+        top.insert("reference".into(), obj(&reference, &reference)?);
+        // The mocap start keeps the top-level rows; null when not run.
+        top.insert("synth".into(), serde_json::Value::Null);
+        top.insert("synth_raw".into(), serde_json::Value::Null);
+        for (ci, &cond) in conditions.iter().enumerate() {
+            let (raw, cleaned) = &totals[ci];
+            let v = pair(raw, cleaned, &reference)?;
+            if cond == Condition::Mocap {
+                top.insert("synth".into(), v["synth"].clone());
+                top.insert("synth_raw".into(), v["synth_raw"].clone());
+            } else {
+                top.insert(cond.key().into(), v);
+            }
+        }
+        let mut per_clip = Vec::new();
+        for c in &clips {
+            let mut o = serde_json::Map::new();
+            o.insert("name".into(), serde_json::json!(c.name));
+            o.insert("frames".into(), serde_json::json!(c.frames));
+            o.insert("seconds".into(), serde_json::json!(c.secs));
+            o.insert("reference".into(), obj(&c.reference, &c.reference)?);
+            for (&cond, r) in conditions.iter().zip(&c.runs) {
+                let mut v = pair(&r.raw, &r.cleaned, &c.reference)?;
+                if let Some(f) = r.stride_factor {
+                    v["stride_factor"] = serde_json::json!(f);
+                }
+                if let Some(n) = r.shifted_ends {
+                    v["shifted_contact_ends"] = serde_json::json!(n);
+                }
+                if cond == Condition::Mocap {
+                    o.insert("synth".into(), v["synth"].clone());
+                    o.insert("synth_raw".into(), v["synth_raw"].clone());
+                } else {
+                    o.insert(cond.key().into(), v);
+                }
+            }
+            per_clip.push(serde_json::Value::Object(o));
+        }
+        top.insert("per_clip".into(), serde_json::Value::Array(per_clip));
+        let mut text = serde_json::to_string_pretty(&serde_json::Value::Object(top))?;
         text.push('\n');
         fingerwalk_core::atomic::write(path, text.as_bytes())?;
         eprintln!("wrote {}", path.display());

@@ -115,6 +115,11 @@ pub enum Command {
         /// Evaluate at most this many takes.
         #[arg(long)]
         limit: Option<usize>,
+        /// How each take is synthesized: from its first frame (mocap), from
+        /// the standing pose (standing), from standing with finger-like
+        /// noise on the session (noisy).
+        #[arg(long, value_enum, value_delimiter = ',', default_values_t = eval::Condition::ALL)]
+        conditions: Vec<eval::Condition>,
     },
     /// Renders PNG frames of a session (synthesized) or a BVH.
     Render {
@@ -261,12 +266,14 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             json,
             split,
             limit,
+            conditions,
         }) => eval::run(eval::Args {
             bvh: &bvh,
             model: model.as_deref(),
             json: json.as_deref(),
             validation_only: split == Split::Val,
             limit,
+            conditions: &conditions,
         }),
         Some(Command::Render {
             input,

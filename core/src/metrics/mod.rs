@@ -2,11 +2,29 @@
 //! against the inputs it was made from and the mocap they came from.
 //! Sums and counts are kept so that clips pool into one figure (frame-
 //! weighted), and so that one clip's figures can be printed on their own.
+//!
+//! The motion measures of issue 13 (smoothness, toe sliding, standing) are
+//! in [`motion`] and its helpers; [`noise`] puts finger-like noise on a
+//! session. [`measure`] computes both kinds for one clip.
+
+pub mod motion;
+pub mod noise;
+pub mod parts;
+pub mod series;
+pub mod smoothness;
+pub mod standing;
+#[cfg(test)]
+pub(crate) mod testing;
+pub mod toe_slide;
+
+pub use motion::{MOTION_KEYS, MotionPool, MotionReport, measure_motion};
+pub use noise::{NoiseParams, with_noise};
 
 use glam::Vec3;
 use serde::Serialize;
 
 use crate::features::{self, InputFrame, MotionFeatures, wrap_angle};
+use crate::labels::parse_clip_name;
 use crate::pose::StateLayout;
 use crate::rig::Rig;
 use crate::{Motion, Result};
@@ -84,6 +102,12 @@ impl Sums {
         self.mpjpe_n += o.mpjpe_n;
     }
 
+    /// Root drift (cm/m) of the clips whose path was long enough to
+    /// measure it; None when there was none.
+    pub fn root_drift(&self) -> Option<f64> {
+        (self.drift_n > 0.0).then(|| self.drift_cm_per_m / self.drift_n)
+    }
+
     pub fn metrics(&self) -> Metrics {
         let p = ratio(self.tp, self.tp + self.fp);
         let r = ratio(self.tp, self.tp + self.fn_);
@@ -104,7 +128,6 @@ fn horizontal(v: Vec3) -> Vec3 {
 
 /// Metrics of `output` (a synthesized motion, or the mocap itself for the
 /// reference row) against the `inputs` made from `mocap`.
-#[allow(clippy::needless_range_loop)] // frame indices address several arrays
 pub fn evaluate(
     output: &Motion,
     inputs: &[InputFrame],
@@ -112,6 +135,64 @@ pub fn evaluate(
     mocap_feats: &MotionFeatures,
 ) -> Result<Sums> {
     let out = features::compute(output)?;
+    Ok(evaluate_with(output, &out, inputs, mocap, mocap_feats))
+}
+
+/// True for the takes whose content label (in the file name) is a run:
+/// `run` or `dash`.
+pub fn is_run_take(name: &str) -> bool {
+    parse_clip_name(name).is_some_and(|l| matches!(l.content.as_str(), "run" | "dash"))
+}
+
+/// Everything measured on one motion of one clip: the DESIGN metrics and
+/// the motion measures. Adds up over clips.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ClipMeasures {
+    pub sums: Sums,
+    pub motion: MotionPool,
+}
+
+impl ClipMeasures {
+    pub fn add(&mut self, o: &ClipMeasures) {
+        self.sums.add(&o.sums);
+        self.motion.add(&o.motion);
+    }
+
+    /// The motion measures against the mocap's (the same clips).
+    pub fn report(&self, mocap: &ClipMeasures) -> MotionReport {
+        self.motion.report(&mocap.motion)
+    }
+}
+
+/// [`evaluate`] and [`measure_motion`] of `output` against the `inputs`
+/// made from `mocap`; a run take (by the mocap's name, [`is_run_take`])
+/// also counts its root drift as run drift.
+pub fn measure(
+    output: &Motion,
+    inputs: &[InputFrame],
+    mocap: &Motion,
+    mocap_feats: &MotionFeatures,
+) -> Result<ClipMeasures> {
+    let out = features::compute(output)?;
+    let sums = evaluate_with(output, &out, inputs, mocap, mocap_feats);
+    let mut motion = measure_motion(output, &out, inputs)?;
+    if is_run_take(mocap.name())
+        && let Some(d) = sums.root_drift()
+    {
+        motion.push_run_drift(d);
+    }
+    Ok(ClipMeasures { sums, motion })
+}
+
+/// [`evaluate`] with the output's features already computed.
+#[allow(clippy::needless_range_loop)] // frame indices address several arrays
+pub fn evaluate_with(
+    output: &Motion,
+    out: &MotionFeatures,
+    inputs: &[InputFrame],
+    mocap: &Motion,
+    mocap_feats: &MotionFeatures,
+) -> Sums {
     let n = inputs
         .len()
         .min(out.frame_count())
@@ -187,5 +268,41 @@ pub fn evaluate(
             s.mpjpe_n += 1.0;
         }
     }
-    Ok(s)
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::metrics::testing::{motion, rest};
+
+    #[test]
+    fn run_takes_by_name() {
+        assert!(is_run_take("dataset-2_run_active_001"));
+        assert!(is_run_take("dataset-1_dash_normal_003"));
+        assert!(!is_run_take("dataset-2_walk-turn-left_elderly_012"));
+        assert!(!is_run_take("dataset-1_bow_happy_001"));
+        assert!(!is_run_take("run"));
+    }
+
+    #[test]
+    fn a_run_take_measured_against_itself() {
+        // Travelling 2 cm/frame forward, feet on the ground.
+        let m = motion(60, |t, n| rest(n) + Vec3::Z * 0.02 * t as f32);
+        let feats = features::compute(&m).unwrap();
+        let inputs = feats.inputs();
+        let mut run = m.clone();
+        run.set_name("dataset-2_run_normal_001");
+        let c = measure(&run, &inputs, &run, &feats).unwrap();
+        assert_eq!(c.sums.metrics().mpjpe_cm, 0.0);
+        assert_eq!(c.sums.root_drift(), Some(0.0));
+        let r = c.report(&c);
+        assert_eq!(r.run_drift_cm_per_m, Some(0.0));
+        // Not a run by its name: no run drift.
+        let w = measure(&m, &inputs, &m, &feats).unwrap();
+        assert_eq!(w.report(&w).run_drift_cm_per_m, None);
+        let mut both = c.clone();
+        both.add(&w);
+        assert_eq!(both.report(&both).run_drift_cm_per_m, Some(0.0));
+    }
 }
