@@ -148,7 +148,9 @@ fn fifty_takes_in_one_run_on_every_core() {
 /// Old file at the target; `fingerwalk convert` writing a big new one is
 /// killed (SIGKILL: no handler runs) after various delays. Each time the
 /// target must be the old bytes or the complete new bytes, and a .gltf and
-/// its .bin must be both old or both new.
+/// its .bin must be both old or both new. The first run is killed before
+/// it starts and the last one finishes, so both outcomes are checked
+/// without depending on how fast the machine is.
 #[test]
 fn a_save_killed_at_any_moment_leaves_the_old_file_or_the_new_one() {
     let dir = scratch_dir("kill");
@@ -183,15 +185,47 @@ fn a_save_killed_at_any_moment_leaves_the_old_file_or_the_new_one() {
         assert!(spawn().wait().unwrap().success());
         let whole = t0.elapsed();
         let _ = export(&small);
+        // Killed before it can run: a shell that stops itself where it
+        // would exec fingerwalk, killed while stopped (or sooner), so the
+        // first kill lands before any write whatever the machine's load.
+        let spawn_stopped = || {
+            std::process::Command::new("sh")
+                .args(["-c", r#"kill -STOP $$; exec "$@""#, "sh"])
+                .arg(env!("CARGO_BIN_EXE_fingerwalk"))
+                .args(["convert", s(&big), "-o", s(&target)])
+                .current_dir(fingerwalk_tests::workspace_root())
+                .stdout(Stdio::null())
+                .stderr(Stdio::null())
+                .spawn()
+                .unwrap()
+        };
         const KILLS: u32 = 16;
         let (mut saw_old, mut saw_new, mut mixed) = (0, 0, 0);
         for k in 0..=KILLS {
             let delay = whole * k * 6 / (KILLS * 5); // 0 to 1.2 x the whole run
-            let mut child = spawn();
-            std::thread::sleep(delay);
-            let _ = child.kill(); // SIGKILL on unix: no handler, no clean-up
-            let _ = child.wait();
+            let mut child = if k == 0 { spawn_stopped() } else { spawn() };
+            if k == KILLS {
+                // The last one is left to finish: the new file, however
+                // slow the run is under load.
+                assert!(child.wait().unwrap().success());
+            } else {
+                std::thread::sleep(delay);
+                let _ = child.kill(); // SIGKILL on unix: no handler, no clean-up
+                let _ = child.wait();
+            }
             let now = (std::fs::read(&target).unwrap(), read_bin());
+            if k == 0 {
+                assert!(
+                    now == old,
+                    "{ext}: killed before it ran, the old file must stay"
+                );
+            }
+            if k == KILLS {
+                assert!(
+                    now == new,
+                    "{ext}: a finished export must leave the new file"
+                );
+            }
             if now == old {
                 saw_old += 1;
                 continue;
@@ -216,12 +250,6 @@ fn a_save_killed_at_any_moment_leaves_the_old_file_or_the_new_one() {
         assert!(
             mixed <= 1,
             "{ext}: {mixed} kills left a new .bin beside an old .gltf"
-        );
-        // Killed at once, the old file stays; after 1.2 x the run, the new
-        // one is there.
-        assert!(
-            saw_old > 0 && saw_new > 0,
-            "{ext}: old {saw_old}, new {saw_new}"
         );
         let temps = std::fs::read_dir(&dir)
             .unwrap()
