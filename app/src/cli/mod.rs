@@ -331,11 +331,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 Err(DiffFailed.into())
             }
         }
-        // The README's run command: the editor on the sample session (a new
-        // take when the sample is not there).
-        None => fingerwalk::editor::run_native(
-            fingerwalk::editor::sample_session_path().as_deref(),
-            fingerwalk::editor::ModelSource::Builtin,
-        ),
+        // The README's run command: the editor on the built-in sample
+        // session.
+        None => fingerwalk::editor::run_native_sample(fingerwalk::editor::ModelSource::Builtin),
     }
 }

@@ -34,15 +34,21 @@ pub const STATS_ENV: &str = "FINGERWALK_STATS";
 /// PNG path and quit (the smoke test).
 pub const SMOKE_ENV: &str = "FINGERWALK_SMOKE_SCREENSHOT";
 
-/// The sample session the editor opens by default: `samples/walk.fwalk.json`
-/// in the current folder, else next to the workspace this binary was built
-/// from.
-pub fn sample_session_path() -> Option<PathBuf> {
-    let candidates = [
-        PathBuf::from("samples/walk.fwalk.json"),
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../samples/walk.fwalk.json"),
-    ];
-    candidates.into_iter().find(|p| p.is_file())
+/// The sample session the editor opens by default, built into the binary
+/// (like the model) so that an installed `fingerwalk` opens it anywhere.
+pub const SAMPLE_SESSION_JSON: &str = include_str!("../../../samples/walk.fwalk.json");
+
+/// The built-in sample session (not tied to a file: saving it asks where).
+pub fn sample_session() -> anyhow::Result<Session> {
+    Ok(Session::from_json_str(
+        SAMPLE_SESSION_JSON,
+        Path::new("samples/walk.fwalk.json"),
+    )?)
+}
+
+/// Opens the editor window on the built-in sample session.
+pub fn run_native_sample(model: ModelSource) -> anyhow::Result<()> {
+    launch_native(Some(sample_session()?), None, model)
 }
 
 /// Opens the editor window on `session` (a `.fwalk.json`), or on a new
@@ -54,13 +60,21 @@ pub fn run_native(session_path: Option<&Path>, model: ModelSource) -> anyhow::Re
         Some(p) => Some(Session::load(p)?),
         None => None,
     };
+    launch_native(session, session_path.map(Path::to_path_buf), model)
+}
+
+fn launch_native(
+    session: Option<Session>,
+    session_path: Option<PathBuf>,
+    model: ModelSource,
+) -> anyhow::Result<()> {
     let stats = std::env::var_os(STATS_ENV).is_some_and(|v| !v.is_empty() && v != "0");
     let smoke = std::env::var_os(SMOKE_ENV)
         .filter(|v| !v.is_empty())
         .map(PathBuf::from);
     let launch = Launch {
         session,
-        session_path: session_path.map(Path::to_path_buf),
+        session_path,
         model,
         recovery_path: files::recovery_path(),
         stats,
@@ -81,4 +95,23 @@ pub fn run_native(session_path: Option<&Path>, model: ModelSource) -> anyhow::Re
         Box::new(move |cc| Ok(Box::new(EditorApp::new(cc, launch)))),
     )
     .map_err(|e| anyhow::anyhow!("the editor window failed: {e}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_built_in_sample_is_the_samples_file() {
+        let built_in = sample_session().expect("the built-in sample parses");
+        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../samples/walk.fwalk.json");
+        let on_disk = Session::load(&file).expect("samples/walk.fwalk.json");
+        assert_eq!(built_in, on_disk);
+        assert!(
+            built_in
+                .contacts(fingerwalk_core::session::Foot::Left)
+                .len()
+                > 2
+        );
+    }
 }
