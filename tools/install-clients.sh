@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the real clients the tests check exported files against:
 #   - Blender (Debian package `blender`) with python3-numpy, for its glTF importer;
-#   - the Khronos glTF-Validator (npm `gltf-validator`) in tools/validator.
+#   - the Khronos glTF-Validator (npm `gltf-validator`) in tools/validator,
+#     with Node and npm (Debian packages `nodejs`, `npm`) when they are missing.
 # Idempotent: does nothing that is already done. Needs no stdin.
 set -euo pipefail
 
@@ -25,8 +26,12 @@ else
 fi
 
 if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
-    echo "install-clients: node and npm are needed for the glTF validator (apt-get install nodejs npm)" >&2
-    exit 1
+    export DEBIAN_FRONTEND=noninteractive
+    echo "install-clients: installing nodejs and npm with apt-get (for the glTF validator)"
+    sudo_if_needed apt-get update </dev/null
+    sudo_if_needed apt-get install -y --no-install-recommends nodejs npm </dev/null
+else
+    echo "install-clients: node and npm already installed"
 fi
 
 if [ ! -d "$here/validator/node_modules/gltf-validator" ]; then

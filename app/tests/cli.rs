@@ -233,7 +233,7 @@ fn bad_sessions_and_options() {
 
 #[test]
 fn eval_on_a_few_validation_takes() {
-    let Some(data) = dataset_train_dir() else {
+    let Some(data) = dataset_train_dir("eval_on_a_few_validation_takes") else {
         return;
     };
     let dir = scratch_dir("cli-eval");
@@ -266,7 +266,7 @@ fn eval_on_a_few_validation_takes() {
 
 #[test]
 fn dataset_of_the_whole_training_folder() {
-    let Some(data) = dataset_train_dir() else {
+    let Some(data) = dataset_train_dir("dataset_of_the_whole_training_folder") else {
         return;
     };
     let dir = scratch_dir("cli-dataset");

@@ -681,8 +681,10 @@ fn a_take_of_one_hour() {
     );
 
     if std::env::var_os("FINGERWALK_LONG_TESTS").is_none() {
-        eprintln!(
-            "SKIPPED: synth of a one-hour take (about 90 s); set FINGERWALK_LONG_TESTS=1 to run it"
+        fingerwalk_tests::skip(
+            "a_take_of_one_hour",
+            "synth of a one-hour take (about 90 s); set FINGERWALK_LONG_TESTS=1 to run it",
+            None,
         );
         return;
     }

@@ -37,11 +37,11 @@ fn f32s(v: &serde_json::Value) -> Vec<f32> {
 #[test]
 fn trainer_smoke_test() {
     let Some(python) = venv_python() else {
-        let msg = "trainer venv not found (run tools/install-trainer.sh and set FINGERWALK_VENV)";
-        if std::env::var_os("FINGERWALK_REQUIRE_TRAINER").is_some_and(|v| v == "1") {
-            panic!("{msg}");
-        }
-        eprintln!("SKIPPED: {msg}");
+        fingerwalk_tests::skip(
+            "trainer_smoke_test",
+            "trainer venv not found (run tools/install-trainer.sh and set FINGERWALK_VENV)",
+            Some("FINGERWALK_REQUIRE_TRAINER"),
+        );
         return;
     };
     let root = scratch_dir("trainer-smoke");

@@ -1,7 +1,7 @@
 //! Fixtures shared by fingerwalk's integration tests. Everything here is
 //! made by the project itself: no file from the dataset is committed.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// A fixture joint: name, parent, offset (cm), End Site (cm).
 type FixtureJoint<'a> = (&'a str, Option<usize>, [f32; 3], Option<[f32; 3]>);
@@ -118,10 +118,51 @@ pub fn scratch_dir(test: &str) -> PathBuf {
     dir
 }
 
+/// Environment variable: a file every skipped test appends one line to
+/// (`TEST: why`), so that the skips of a whole run can be listed at its end
+/// (`.ci/run` does) instead of hiding in captured output.
+pub const SKIP_LOG_ENV: &str = "FINGERWALK_SKIP_LOG";
+/// Environment variable: `1` makes the dataset tests fail instead of skip
+/// when the dataset is absent (`.ci/run` sets it where the data is).
+pub const REQUIRE_DATA_ENV: &str = "FINGERWALK_REQUIRE_DATA";
+
+/// Whether the environment variable `var` is `1`.
+pub fn env_flag(var: &str) -> bool {
+    std::env::var(var).is_ok_and(|v| v == "1")
+}
+
+/// Reports that `test` skips, and why: on stderr (seen with
+/// `--nocapture`) and as a line of the skip log ([`SKIP_LOG_ENV`]).
+/// Fails instead when `required_by` names an environment switch that is
+/// set to `1` (`FINGERWALK_REQUIRE_CLIENTS`, ...): there, a skip would let
+/// the test pass without checking anything.
+pub fn skip(test: &str, why: &str, required_by: Option<&str>) {
+    if let Some(var) = required_by {
+        assert!(!env_flag(var), "{test}: {why}, and {var}=1");
+    }
+    eprintln!("SKIPPED: {test}: {why}");
+    if let Some(log) = std::env::var_os(SKIP_LOG_ENV).filter(|v| !v.is_empty()) {
+        use std::io::Write as _;
+        let line = format!("{test}: {why}\n");
+        let written = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&log)
+            .and_then(|mut f| f.write_all(line.as_bytes()));
+        if let Err(e) = written {
+            eprintln!(
+                "cannot append to the skip log {}: {e}",
+                Path::new(&log).display()
+            );
+        }
+    }
+}
+
 /// The dataset folder: `FINGERWALK_DATA` or `../shared/data` beside the
-/// workspace. `None` (with a message on stderr) when it is absent, so that
-/// dataset tests skip on a machine without it.
-pub fn dataset_train_dir() -> Option<PathBuf> {
+/// workspace. `None` when it is absent, so that dataset tests skip on a
+/// machine without it ([`skip`], naming `test`); a failure when
+/// [`REQUIRE_DATA_ENV`] is `1`.
+pub fn dataset_train_dir(test: &str) -> Option<PathBuf> {
     let base = std::env::var_os("FINGERWALK_DATA")
         .map(PathBuf::from)
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/data"));
@@ -129,9 +170,13 @@ pub fn dataset_train_dir() -> Option<PathBuf> {
     if dir.is_dir() {
         Some(dir)
     } else {
-        eprintln!(
-            "SKIPPED: dataset not found at {} (set FINGERWALK_DATA to the folder holding bandai-namco-locomotion/)",
-            dir.display()
+        skip(
+            test,
+            &format!(
+                "dataset not found at {} (set FINGERWALK_DATA to the folder holding bandai-namco-locomotion/)",
+                dir.display()
+            ),
+            Some(REQUIRE_DATA_ENV),
         );
         None
     }

@@ -59,7 +59,7 @@ fn walking_fixture_round_trips() {
 
 #[test]
 fn dataset_sample_round_trips() {
-    let Some(dir) = dataset_train_dir() else {
+    let Some(dir) = dataset_train_dir("dataset_sample_round_trips") else {
         return;
     };
     let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)

@@ -25,18 +25,15 @@ const CLIENT_TIMEOUT: Duration = Duration::from_secs(300);
 /// Lines of a client's output kept in a failure message.
 const TAIL_LINES: usize = 80;
 
-fn clients_required() -> bool {
-    std::env::var("FINGERWALK_REQUIRE_CLIENTS").is_ok_and(|v| v == "1")
-}
-
-/// Fails when clients are required, otherwise prints why the test skips.
-/// Returns so that the caller can `return` after it.
+/// Fails when clients are required (`FINGERWALK_REQUIRE_CLIENTS=1`),
+/// otherwise reports why the test skips. Returns so that the caller can
+/// `return` after it.
 fn missing_client(what: &str) {
-    assert!(
-        !clients_required(),
-        "{what}, and FINGERWALK_REQUIRE_CLIENTS=1: run tools/install-clients.sh"
+    fingerwalk_tests::skip(
+        "clients",
+        &format!("{what} (run tools/install-clients.sh to install it)"),
+        Some("FINGERWALK_REQUIRE_CLIENTS"),
     );
-    eprintln!("SKIPPED: {what} (run tools/install-clients.sh to install it)");
 }
 
 /// `program` as named by the environment variable `var`, or found on PATH.

@@ -74,7 +74,7 @@ fn check_file(path: &Path) -> Checked {
 
 #[test]
 fn every_training_bvh_parses_and_converts_to_gltf() {
-    let Some(dir) = dataset_train_dir() else {
+    let Some(dir) = dataset_train_dir("every_training_bvh_parses_and_converts_to_gltf") else {
         return;
     };
     let files = bvh_files(&dir);

@@ -63,7 +63,7 @@ fn fixture_session_gives_the_same_inputs() {
 
 #[test]
 fn dataset_sessions_give_the_same_inputs() {
-    let Some(dir) = dataset_train_dir() else {
+    let Some(dir) = dataset_train_dir("dataset_sessions_give_the_same_inputs") else {
         return;
     };
     for name in [
@@ -74,7 +74,11 @@ fn dataset_sessions_give_the_same_inputs() {
     ] {
         let p = dir.join(name);
         if !p.exists() {
-            eprintln!("SKIPPED {name}: not in the dataset folder");
+            fingerwalk_tests::skip(
+                "dataset_sessions_give_the_same_inputs",
+                &format!("{name} is not in the dataset folder"),
+                Some(fingerwalk_tests::REQUIRE_DATA_ENV),
+            );
             continue;
         }
         let m = bvh::read_file(&p, Default::default()).unwrap();
