@@ -165,7 +165,7 @@ fn eval_conditions_can_be_chosen() {
 
 #[test]
 fn eval_measures_on_three_dataset_takes() {
-    let Some(data) = dataset_train_dir() else {
+    let Some(data) = dataset_train_dir("eval_measures_on_three_dataset_takes") else {
         return;
     };
     let dir = scratch_dir("cli-eval-dataset");
@@ -193,12 +193,16 @@ fn eval_measures_on_three_dataset_takes() {
 
 #[test]
 fn eval_on_standing_takes() {
-    let Some(loco) = dataset_train_dir() else {
+    let Some(loco) = dataset_train_dir("eval_on_standing_takes") else {
         return;
     };
     let data = loco.join("../../bandai-namco-standing/train");
     if !data.is_dir() {
-        eprintln!("SKIPPED: no standing takes at {}", data.display());
+        fingerwalk_tests::skip(
+            "eval_on_standing_takes",
+            &format!("no standing takes at {}", data.display()),
+            Some(fingerwalk_tests::REQUIRE_DATA_ENV),
+        );
         return;
     }
     let dir = scratch_dir("cli-eval-standing");
