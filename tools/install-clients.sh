@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Installs the real clients the tests check exported files against:
 #   - Blender (Debian package `blender`) with python3-numpy, for its glTF importer;
-#   - the Khronos glTF-Validator (npm `gltf-validator`) in tools/validator,
-#     with Node and npm (Debian packages `nodejs`, `npm`) when they are missing.
+#   - the Khronos glTF-Validator (npm `gltf-validator`) and three.js (npm
+#     `three`, which plays walk cycles in Node) in tools/validator, with Node
+#     and npm (Debian packages `nodejs`, `npm`) when they are missing.
 # Idempotent: does nothing that is already done. Needs no stdin.
 set -euo pipefail
 
@@ -34,8 +35,8 @@ else
     echo "install-clients: node and npm already installed"
 fi
 
-if [ ! -d "$here/validator/node_modules/gltf-validator" ]; then
-    echo "install-clients: installing the glTF validator in tools/validator"
+if [ ! -d "$here/validator/node_modules/gltf-validator" ] || [ ! -d "$here/validator/node_modules/three" ]; then
+    echo "install-clients: installing the glTF validator and three.js in tools/validator"
     cd "$here/validator"
     if [ -f package-lock.json ]; then
         npm ci --no-audit --no-fund

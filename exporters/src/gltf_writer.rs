@@ -55,15 +55,60 @@ pub fn write_gltf_file(motion: &Motion, path: &Path) -> Result<()> {
 
 /// The `.glb` bytes of a motion.
 pub fn to_glb(motion: &Motion) -> Result<Vec<u8>> {
-    let (root, bin) = build(motion, None)?;
-    let json = serde_json::to_string(&root)?;
-    Ok(glb_bytes(json.as_bytes(), &bin))
+    to_glb_with(motion, None)
 }
 
 /// The `.gltf` JSON (pretty-printed, newline-terminated) and the buffer it
 /// refers to as `bin_uri`.
 pub fn to_gltf(motion: &Motion, bin_uri: &str) -> Result<(String, Vec<u8>)> {
-    let (root, bin) = build(motion, Some(bin_uri))?;
+    to_gltf_with(motion, bin_uri, None)
+}
+
+/// What makes an export a loop (a walk cycle of `frames` frames, written as
+/// `frames + 1` keys, the last repeating the first): recorded as the
+/// animation's `extras`, since glTF itself has no loop flag.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LoopInfo {
+    pub frames: usize,
+    pub fps: f32,
+    /// `in_place` or `root_motion`.
+    pub root_mode: &'static str,
+    /// The cycle's travel per repeat (metres, glTF axes) and turn (radians
+    /// about +Y), also in place where the keys do not carry them.
+    pub travel_m: [f32; 3],
+    pub turn_rad: f32,
+}
+
+impl LoopInfo {
+    /// `{"loop": true, "frames": N, "fps": F, "root_mode": ..., ...}`,
+    /// keys sorted (deterministic bytes).
+    fn extras(&self) -> json::extras::Extras {
+        let value = serde_json::json!({
+            "loop": true,
+            "frames": self.frames,
+            "fps": self.fps,
+            "root_mode": self.root_mode,
+            "travel_m": self.travel_m,
+            "turn_rad": self.turn_rad,
+        });
+        serde_json::value::to_raw_value(&value).ok()
+    }
+}
+
+/// [`to_glb`], marked as a loop when `loop_info` is given.
+pub fn to_glb_with(motion: &Motion, loop_info: Option<&LoopInfo>) -> Result<Vec<u8>> {
+    let (root, bin) = build(motion, None, loop_info)?;
+    let json = serde_json::to_string(&root)?;
+    Ok(glb_bytes(json.as_bytes(), &bin))
+}
+
+/// [`to_gltf`], marked as a loop when `loop_info` is given.
+pub fn to_gltf_with(
+    motion: &Motion,
+    bin_uri: &str,
+    loop_info: Option<&LoopInfo>,
+) -> Result<(String, Vec<u8>)> {
+    let (root, bin) = build(motion, Some(bin_uri), loop_info)?;
     let mut json = serde_json::to_string_pretty(&root)?;
     json.push('\n');
     Ok((json, bin))
@@ -207,7 +252,11 @@ fn continuous_quats(mut prev: Quat, keys: impl Iterator<Item = Quat>) -> Vec<f32
     out
 }
 
-fn build(motion: &Motion, bin_uri: Option<&str>) -> Result<(json::Root, Vec<u8>)> {
+fn build(
+    motion: &Motion,
+    bin_uri: Option<&str>,
+    loop_info: Option<&LoopInfo>,
+) -> Result<(json::Root, Vec<u8>)> {
     use json::accessor::{ComponentType, Type};
     use json::buffer::Target;
 
@@ -405,7 +454,7 @@ fn build(motion: &Motion, bin_uri: Option<&str>) -> Result<(json::Root, Vec<u8>)
     }
     b.root.push(json::Animation {
         extensions: None,
-        extras: Default::default(),
+        extras: loop_info.and_then(LoopInfo::extras),
         channels,
         name: Some(motion.name().to_string()),
         samplers,

@@ -2,6 +2,7 @@
 //! skin, a generated body mesh and one animation per clip.
 
 pub mod body;
+pub mod cycle;
 mod error;
 pub mod export;
 pub mod gltf_reader;

@@ -1,6 +1,7 @@
 //! The command line of DESIGN.md: the contract other tools and tests rely on.
 
 mod convert;
+mod cycle;
 mod dataset;
 mod diff;
 mod eval;
@@ -46,6 +47,35 @@ pub enum Command {
         /// Print one line: frames, seconds, peak memory.
         #[arg(long)]
         stats: bool,
+    },
+    /// A seamless walk cycle from a take (a session, synthesized, or a BVH):
+    /// .glb, .gltf (+ .bin) or .bvh out.
+    Cycle {
+        /// A session (.fwalk.json) or a .bvh.
+        input: PathBuf,
+        /// Output file; the format follows the extension.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Strides in the loop (a stride is a step of each foot).
+        #[arg(long, default_value_t = 1)]
+        strides: usize,
+        /// Loop the stride that holds this time (seconds into the take)
+        /// instead of the one with the best seam.
+        #[arg(long, allow_negative_numbers = true)]
+        at: Option<f32>,
+        /// Take the travel out: the character walks on the spot (default).
+        #[arg(long, conflicts_with = "root_motion")]
+        in_place: bool,
+        /// Keep the travel on the root joint: each repeat moves on.
+        #[arg(long)]
+        root_motion: bool,
+        /// Make the loop at this frame rate (the take is resampled first);
+        /// default: the take's.
+        #[arg(long, value_parser = export::parse_fps, allow_negative_numbers = true)]
+        fps: Option<f32>,
+        /// Model folder for a session; default: built in.
+        #[arg(long)]
+        model: Option<PathBuf>,
     },
     /// Draws foot heights, speeds and the detected contacts of a BVH to a PNG.
     PlotContacts {
@@ -234,6 +264,24 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             fps,
             stats,
         }) => convert::run(&input, &output, fps, stats),
+        Some(Command::Cycle {
+            input,
+            output,
+            strides,
+            at,
+            in_place: _,
+            root_motion,
+            fps,
+            model,
+        }) => cycle::run(cycle::Args {
+            input: &input,
+            output: &output,
+            strides,
+            at_secs: at,
+            root_motion,
+            fps,
+            model: model.as_deref(),
+        }),
         Some(Command::PlotContacts { input, output }) => plot_contacts::run(&input, &output),
         Some(Command::Dataset {
             bvh,

@@ -202,27 +202,16 @@ pub fn candidates(
     Ok(out)
 }
 
-/// The candidate the selection asks for: the lowest cost, or the lowest
-/// cost among those that hold the given time. Ties go to the earlier.
-pub fn choose(
+/// The candidates the selection allows, best first (lowest cost; ties go
+/// to the earlier): every one, or those that hold the given time.
+pub fn eligible(
     candidates: &[Candidate],
     selection: Selection,
     fps: f32,
     frames: usize,
-) -> Result<Candidate, CycleError> {
-    let best = |it: &mut dyn Iterator<Item = &Candidate>| {
-        it.fold(None::<&Candidate>, |acc, c| match acc {
-            Some(a) if a.score.cost <= c.score.cost => Some(a),
-            _ => Some(c),
-        })
-        .copied()
-    };
-    match selection {
-        Selection::Best => best(&mut candidates.iter()).ok_or(CycleError::NoFullStride {
-            strides: 0,
-            left_onsets: 0,
-            right_onsets: 0,
-        }),
+) -> Result<Vec<Candidate>, CycleError> {
+    let mut out: Vec<Candidate> = match selection {
+        Selection::Best => candidates.to_vec(),
         Selection::At(at_secs) => {
             let duration_secs = frames.saturating_sub(1) as f32 / fps;
             if !(at_secs.is_finite() && (0.0..=duration_secs).contains(&at_secs)) {
@@ -232,26 +221,45 @@ pub fn choose(
                 });
             }
             let f = (at_secs * fps).round() as usize;
-            best(
-                &mut candidates
-                    .iter()
-                    .filter(|c| c.window.start_frame <= f && f < c.window.end_frame),
-            )
-            .ok_or_else(|| CycleError::NoStrideAt {
-                at_secs,
-                first_secs: candidates
-                    .iter()
-                    .map(|c| c.window.start_frame)
-                    .min()
-                    .unwrap_or(0) as f32
-                    / fps,
-                last_secs: candidates
-                    .iter()
-                    .map(|c| c.window.end_frame)
-                    .max()
-                    .unwrap_or(0) as f32
-                    / fps,
-            })
+            candidates
+                .iter()
+                .filter(|c| c.window.start_frame <= f && f < c.window.end_frame)
+                .copied()
+                .collect()
         }
+    };
+    if out.is_empty() {
+        let (first, last) = candidates.iter().fold((usize::MAX, 0), |(a, b), c| {
+            (a.min(c.window.start_frame), b.max(c.window.end_frame))
+        });
+        return Err(match selection {
+            Selection::At(at_secs) => CycleError::NoStrideAt {
+                at_secs,
+                first_secs: first.min(last) as f32 / fps,
+                last_secs: last as f32 / fps,
+            },
+            Selection::Best => CycleError::NoFullStride {
+                strides: 0,
+                left_onsets: 0,
+                right_onsets: 0,
+            },
+        });
     }
+    out.sort_by(|a, b| {
+        a.score
+            .cost
+            .total_cmp(&b.score.cost)
+            .then(a.window.start_frame.cmp(&b.window.start_frame))
+    });
+    Ok(out)
+}
+
+/// The candidate the selection asks for: the first of [`eligible`].
+pub fn choose(
+    candidates: &[Candidate],
+    selection: Selection,
+    fps: f32,
+    frames: usize,
+) -> Result<Candidate, CycleError> {
+    eligible(candidates, selection, fps, frames).map(|c| c[0])
 }

@@ -123,7 +123,9 @@ pub struct Cycle {
     pub travel: Planar,
     /// Contacts of the loop's N frames.
     pub contacts: [Vec<bool>; 2],
-    /// The window's seam score in the take.
+    /// The window's seam score in the take (the first of [`make_cycle`]'s
+    /// choices; the window closed is the best scored one whose closed seam
+    /// meets [`SeamMetrics::meets`], of the first [`MAX_CLOSED`]).
     pub score: SeamScore,
     /// The seam of the window cut straight from the take.
     pub before: SeamMetrics,
@@ -233,20 +235,40 @@ pub fn make_cycle(
     options: &CycleOptions,
 ) -> Result<Cycle, CycleError> {
     let (rig, candidates) = checked(motion, contacts, options.strides)?;
-    let chosen = find::choose(
+    let eligible = find::eligible(
         &candidates,
         options.selection,
         motion.fps(),
         motion.frame_count(),
     )?;
-    Ok(close_window(
-        motion,
-        &rig,
-        contacts,
-        &chosen,
-        options.root_mode,
-    ))
+    // The best-scored window whose closed seam meets the seam numbers; if
+    // none of the first few does, the one that comes closest.
+    let mut best: Option<Cycle> = None;
+    for candidate in eligible.iter().take(MAX_CLOSED) {
+        let cycle = close_window(motion, &rig, contacts, candidate, options.root_mode);
+        if cycle.after.meets() {
+            return Ok(cycle);
+        }
+        if best
+            .as_ref()
+            .is_none_or(|b| cycle.after.excess() < b.after.excess())
+        {
+            best = Some(cycle);
+        }
+    }
+    // `eligible` is never empty.
+    best.ok_or(CycleError::NoFullStride {
+        strides: options.strides,
+        left_onsets: 0,
+        right_onsets: 0,
+    })
 }
+
+/// Windows closed, best score first, while looking for one whose seam
+/// meets the numbers: the score ranks how well a window's ends match, but
+/// only the closed seam says whether a player will show a bump (mocap's
+/// landings differ from stride to stride).
+pub const MAX_CLOSED: usize = 32;
 
 /// Closes the seam of one candidate window and places it in `root_mode`.
 pub fn close_window(

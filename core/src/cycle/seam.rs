@@ -36,6 +36,29 @@ pub struct SeamMetrics {
     pub acceleration_ratio: f32,
 }
 
+/// The seam numbers: frame N within 1 mm of the next repeat's
+/// frame 0, the speed across the wrap within 1.2 times the interior's 95th
+/// percentile, no acceleration at the seam above the interior's largest.
+pub const MAX_GAP_M: f32 = 1e-3;
+pub const MAX_VELOCITY_RATIO: f32 = 1.2;
+pub const MAX_ACCELERATION_RATIO: f32 = 1.0;
+
+impl SeamMetrics {
+    /// Whether the seam meets the numbers above.
+    pub fn meets(&self) -> bool {
+        self.gap_m <= MAX_GAP_M
+            && self.velocity_ratio <= MAX_VELOCITY_RATIO
+            && self.acceleration_ratio <= MAX_ACCELERATION_RATIO
+    }
+
+    /// How far past the numbers the seam is (at most 1 when it meets them).
+    pub fn excess(&self) -> f32 {
+        (self.gap_m / MAX_GAP_M)
+            .max(self.velocity_ratio / MAX_VELOCITY_RATIO)
+            .max(self.acceleration_ratio / MAX_ACCELERATION_RATIO)
+    }
+}
+
 fn percentile(values: &mut [f32], p: f32) -> f32 {
     if values.is_empty() {
         return 0.0;

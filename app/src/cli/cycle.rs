@@ -1,0 +1,141 @@
+//! `fingerwalk cycle IN(.fwalk.json|.bvh) -o OUT(.glb|.gltf|.bvh)
+//! [--strides N] [--at SECONDS] [--in-place|--root-motion] [--fps F]`:
+//! a seamless walk cycle cut from a take (a session, synthesized, or
+//! mocap), written as a loop (see `fingerwalk_core::cycle`).
+//!
+//! Prints the window chosen, the seam before and after closing, the
+//! cycle's speed and cadence. A take with no loop in it (standing only, no
+//! full stride, a time outside the take) is a one-line error and no file.
+
+use std::path::Path;
+
+use fingerwalk_core::cycle::{Cycle, CycleOptions, RootMode, Selection, make_cycle};
+use fingerwalk_core::resample::{resample, resample_flags};
+use fingerwalk_core::session::Session;
+use fingerwalk_core::synth::{self, SynthOptions};
+use fingerwalk_core::{Motion, bvh, features};
+use fingerwalk_exporters::cycle::write_cycle;
+
+use super::{export, model_arg};
+
+pub struct Args<'a> {
+    pub input: &'a Path,
+    pub output: &'a Path,
+    pub strides: usize,
+    pub at_secs: Option<f32>,
+    pub root_motion: bool,
+    pub fps: Option<f32>,
+    pub model: Option<&'a Path>,
+}
+
+fn is_bvh(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("bvh"))
+}
+
+/// The take and its contacts (per foot, per frame), at `fps` when given:
+/// a BVH's detected contacts, or a session's synthesis and its input
+/// contacts.
+fn load_take(a: &Args<'_>) -> anyhow::Result<(Motion, [Vec<bool>; 2])> {
+    let named = |e: &dyn std::fmt::Display| anyhow::anyhow!("{}: {e}", a.input.display());
+    if is_bvh(a.input) {
+        let mut motion = bvh::read_file(a.input, bvh::ReadOptions::default())?;
+        if motion.frame_count() == 0 {
+            anyhow::bail!(
+                "{}: the take has no frames: no loop in it",
+                a.input.display()
+            );
+        }
+        if let Some(fps) = a.fps {
+            motion = resample(&motion, fps)?;
+        }
+        let contacts = features::compute(&motion).map_err(|e| named(&e))?.contacts;
+        return Ok((motion, contacts));
+    }
+    let session = Session::load(a.input)?;
+    let mut model = model_arg::load(a.model)?;
+    let result =
+        synth::synthesize(&mut model, &session, SynthOptions::default()).map_err(|e| named(&e))?;
+    let contacts = [0, 1].map(|k| result.inputs.iter().map(|f| f.contact[k]).collect());
+    let motion = result.cleaned;
+    Ok(match a.fps {
+        Some(fps) => (
+            resample(&motion, fps)?,
+            contacts.map(|c: Vec<bool>| resample_flags(&c, motion.fps(), fps)),
+        ),
+        None => (motion, contacts),
+    })
+}
+
+pub fn run(a: Args<'_>) -> anyhow::Result<()> {
+    // The output's format first, so that a typo fails before any work.
+    export::Format::from_path(a.output)?;
+    export::refuse_overwriting_input(a.input, a.output)?;
+    if a.strides == 0 {
+        anyhow::bail!("--strides must be at least 1 (a stride is a step of each foot)");
+    }
+    let options = CycleOptions {
+        strides: a.strides,
+        selection: a.at_secs.map_or(Selection::Best, Selection::At),
+        root_mode: if a.root_motion {
+            RootMode::RootMotion
+        } else {
+            RootMode::InPlace
+        },
+    };
+    let (motion, contacts) = load_take(&a)?;
+    let cycle = make_cycle(&motion, &contacts, &options)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", a.input.display()))?;
+    let keys = write_cycle(&cycle, a.output)?;
+    print_report(&cycle);
+    eprintln!(
+        "wrote {} ({keys} keys at {} fps: a loop of {} frames, {:.3} s, {})",
+        a.output.display(),
+        cycle.fps(),
+        cycle.frames(),
+        cycle.duration_secs(),
+        cycle.root_mode.name()
+    );
+    Ok(())
+}
+
+fn print_report(c: &Cycle) {
+    let fps = c.fps();
+    let w = &c.window;
+    println!(
+        "window: frames {}..{} of the take ({:.3} s to {:.3} s), {} stride(s) from a {} foot contact onset: {} frames, {:.3} s",
+        w.start_frame,
+        w.end_frame,
+        w.start_frame as f32 / fps,
+        w.end_frame as f32 / fps,
+        w.strides,
+        match w.foot {
+            fingerwalk_core::rig::Foot::Left => "left",
+            fingerwalk_core::rig::Foot::Right => "right",
+        },
+        c.frames(),
+        c.duration_secs()
+    );
+    println!(
+        "seam score: pose {:.1} mm, velocity {:.3} m/s",
+        c.score.pose_m * 1000.0,
+        c.score.velocity_m_per_s
+    );
+    for (label, s) in [("before closing", &c.before), ("after closing", &c.after)] {
+        println!(
+            "seam {label}: gap {:.2} mm, velocity across the wrap {:.2}x the interior p95, acceleration {:.2}x the interior max",
+            s.gap_m * 1000.0,
+            s.velocity_ratio,
+            s.acceleration_ratio
+        );
+    }
+    println!(
+        "cycle: {:.2} m/s, {:.1} steps/min, travel {:.3} m and turn {:.1} deg per cycle, {}",
+        c.speed_m_per_s(),
+        c.cadence_steps_per_min(),
+        c.travel.translation.length(),
+        c.travel.yaw.to_degrees(),
+        c.root_mode.name()
+    );
+}

@@ -1,0 +1,107 @@
+//! Running the real clients (Node with the glTF validator and three.js,
+//! Blender) from tests: finding them, skipping or failing when they are
+//! missing (`FINGERWALK_REQUIRE_CLIENTS=1`), and running one with a
+//! time limit.
+
+use std::io::Read as _;
+use std::path::PathBuf;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// Longest a client may run before the test gives up on it.
+pub const CLIENT_TIMEOUT: Duration = Duration::from_secs(300);
+/// Lines of a client's output kept in a failure message.
+pub const TAIL_LINES: usize = 80;
+
+pub fn clients_required() -> bool {
+    std::env::var("FINGERWALK_REQUIRE_CLIENTS").is_ok_and(|v| v == "1")
+}
+
+/// Fails when clients are required, otherwise prints why the test skips.
+/// Returns so that the caller can `return` after it.
+pub fn missing_client(what: &str) {
+    assert!(
+        !clients_required(),
+        "{what}, and FINGERWALK_REQUIRE_CLIENTS=1: run tools/install-clients.sh"
+    );
+    eprintln!("SKIPPED: {what} (run tools/install-clients.sh to install it)");
+}
+
+/// `program` as named by the environment variable `var`, or found on PATH.
+pub fn find_program(var: &str, program: &str) -> Option<PathBuf> {
+    if let Some(p) = std::env::var_os(var) {
+        let p = PathBuf::from(p);
+        return p.is_file().then_some(p);
+    }
+    let path = std::env::var_os("PATH").unwrap_or_default();
+    std::env::split_paths(&path)
+        .map(|dir| dir.join(program))
+        .find(|p| p.is_file())
+}
+
+/// Output of a finished client: exit status and stdout + stderr.
+pub struct Run {
+    pub success: bool,
+    pub status: String,
+    pub output: String,
+}
+
+/// Runs `cmd` with no stdin, collecting its output (stdout, then stderr),
+/// killing it after [`CLIENT_TIMEOUT`].
+pub fn run_client(mut cmd: Command) -> Run {
+    let shown = format!("{cmd:?}");
+    let mut child = cmd
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap_or_else(|e| panic!("start {shown}: {e}"));
+    let mut out = child.stdout.take().expect("stdout piped");
+    let mut err = child.stderr.take().expect("stderr piped");
+    let out_reader = std::thread::spawn(move || {
+        let mut s = Vec::new();
+        let _ = out.read_to_end(&mut s);
+        s
+    });
+    let err_reader = std::thread::spawn(move || {
+        let mut s = Vec::new();
+        let _ = err.read_to_end(&mut s);
+        s
+    });
+    let start = Instant::now();
+    let (status, timed_out) = loop {
+        match child.try_wait().expect("wait for client") {
+            Some(status) => break (status, false),
+            None if start.elapsed() > CLIENT_TIMEOUT => {
+                let _ = child.kill();
+                break (child.wait().expect("wait for killed client"), true);
+            }
+            None => std::thread::sleep(Duration::from_millis(50)),
+        }
+    };
+    let mut output = String::from_utf8_lossy(&out_reader.join().unwrap_or_default()).into_owned();
+    output.push_str(&String::from_utf8_lossy(
+        &err_reader.join().unwrap_or_default(),
+    ));
+    Run {
+        success: status.success() && !timed_out,
+        status: if timed_out {
+            format!("killed after {}s ({status})", CLIENT_TIMEOUT.as_secs())
+        } else {
+            status.to_string()
+        },
+        output,
+    }
+}
+
+/// The last [`TAIL_LINES`] lines of `text`.
+pub fn tail(text: &str) -> String {
+    let lines: Vec<&str> = text.lines().collect();
+    let from = lines.len().saturating_sub(TAIL_LINES);
+    let mut s = String::new();
+    if from > 0 {
+        s.push_str(&format!("[... {from} lines left out ...]\n"));
+    }
+    s.push_str(&lines[from..].join("\n"));
+    s
+}

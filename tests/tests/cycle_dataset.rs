@@ -1,0 +1,140 @@
+//! On every take of the dataset's training folder that has a full stride,
+//! a walk cycle is found, its seam closed (frame N within 1 mm of frame 0
+//! after the travel), and all but a stated few meet the velocity
+//! and acceleration numbers too; the distribution of the numbers and the
+//! loops that miss are printed. Skips, with a message, when the
+//! dataset is absent (see `fingerwalk_tests::dataset_train_dir`).
+//!
+//!     FINGERWALK_DATA=../shared/data cargo test -p fingerwalk-tests --test cycle_dataset -- --nocapture
+
+use std::path::PathBuf;
+
+use fingerwalk_core::bvh::{self, ReadOptions};
+use fingerwalk_core::cycle::{CycleError, CycleOptions, RootMode, make_cycle};
+use fingerwalk_core::features;
+use fingerwalk_tests::dataset_train_dir;
+
+/// Loops (per cent, both root modes) that may miss the velocity or
+/// acceleration number: on the training folder 27 of 1954 do (1.4%),
+/// in-place runs and turns of short takes, where the landing the loop wraps
+/// at is the fastest moment of the take's own motion.
+const MAX_MISSING_PERCENT: usize = 2;
+
+fn quantiles(label: &str, unit: &str, mut v: Vec<f32>) {
+    if v.is_empty() {
+        return;
+    }
+    v.sort_by(f32::total_cmp);
+    let q = |p: f32| v[((v.len() - 1) as f32 * p).round() as usize];
+    println!(
+        "{label:<34} min {:>8.3}  p50 {:>8.3}  p90 {:>8.3}  p99 {:>8.3}  max {:>8.3} {unit}",
+        q(0.0),
+        q(0.5),
+        q(0.9),
+        q(0.99),
+        q(1.0)
+    );
+}
+
+#[test]
+fn every_take_with_a_full_stride_loops_seamlessly() {
+    let Some(dir) = dataset_train_dir() else {
+        return;
+    };
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .expect("dataset folder")
+        .map(|e| e.expect("entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "bvh"))
+        .collect();
+    files.sort();
+    assert!(!files.is_empty(), "no .bvh in {}", dir.display());
+    let (mut gaps_before, mut gaps, mut vel, mut acc, mut vel_before) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut speeds, mut cadences) = (Vec::new(), Vec::new());
+    let mut skipped: Vec<(String, String)> = Vec::new();
+    let mut failures = Vec::new();
+    for path in &files {
+        let name = path
+            .file_stem()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .into_owned();
+        let motion = bvh::read_file(path, ReadOptions::default()).expect("the take parses");
+        let feats = features::compute(&motion).expect("features");
+        for mode in [RootMode::InPlace, RootMode::RootMotion] {
+            let options = CycleOptions {
+                root_mode: mode,
+                ..Default::default()
+            };
+            let c = match make_cycle(&motion, &feats.contacts, &options) {
+                Ok(c) => c,
+                Err(e @ (CycleError::StandingOnly | CycleError::NoFullStride { .. })) => {
+                    if mode == RootMode::InPlace {
+                        skipped.push((name.clone(), e.to_string()));
+                    }
+                    break;
+                }
+                Err(e) => panic!("{name}: {e}"),
+            };
+            let a = c.after;
+            if !a.meets() {
+                failures.push(format!(
+                    "{name} ({}): window {}..{}: gap {:.3} mm, velocity {:.2}x, acceleration {:.2}x",
+                    mode.name(),
+                    c.window.start_frame,
+                    c.window.end_frame,
+                    a.gap_m * 1000.0,
+                    a.velocity_ratio,
+                    a.acceleration_ratio
+                ));
+            }
+            if mode == RootMode::RootMotion {
+                gaps_before.push(c.before.gap_m * 1000.0);
+                vel_before.push(c.before.velocity_ratio);
+                speeds.push(c.speed_m_per_s());
+                cadences.push(c.cadence_steps_per_min());
+            }
+            gaps.push(a.gap_m * 1000.0);
+            vel.push(a.velocity_ratio);
+            acc.push(a.acceleration_ratio);
+        }
+    }
+    let looped = speeds.len();
+    let gaps_count = gaps.len();
+    let max_gap_mm = gaps.iter().copied().fold(0.0f32, f32::max);
+    println!(
+        "{} takes: {looped} looped (both root modes), {} without a full stride",
+        files.len(),
+        skipped.len()
+    );
+    for (name, why) in skipped.iter().take(10) {
+        println!("  no loop: {name}: {why}");
+    }
+    quantiles("gap before closing (root motion)", "mm", gaps_before);
+    quantiles("velocity ratio before (root motion)", "x", vel_before);
+    quantiles("gap after closing", "mm", gaps);
+    quantiles("velocity across wrap / p95", "x", vel);
+    quantiles("seam acceleration / interior max", "x", acc);
+    quantiles("speed", "m/s", speeds);
+    quantiles("cadence", "steps/min", cadences);
+    assert!(looped > 0, "no take of {} gave a loop", dir.display());
+    println!(
+        "{} of {} loops miss the seam numbers{}",
+        failures.len(),
+        gaps_count,
+        if failures.is_empty() { "" } else { ":" }
+    );
+    for f in &failures {
+        println!("  {f}");
+    }
+    // Every seam is closed; the speed and acceleration numbers can only be
+    // as good as the take's own motion at the landing the loop wraps at,
+    // and a short take has one or two windows to choose from.
+    assert!(max_gap_mm <= 1.0, "a seam is open by {max_gap_mm} mm");
+    assert!(
+        failures.len() * 100 <= gaps_count * MAX_MISSING_PERCENT,
+        "{} of {gaps_count} loops miss the seam numbers (at most {MAX_MISSING_PERCENT}% may):\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}
