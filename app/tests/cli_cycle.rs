@@ -148,15 +148,23 @@ fn cycle_of_the_sample_session_in_every_format() {
 #[test]
 fn cycle_of_a_bvh_uses_its_detected_contacts() {
     let dir = scratch_dir("cli-cycle-bvh");
+    // The sample walk synthesized to BVH: mocap as far as `cycle` knows.
     let take = dir.join("walk.bvh");
-    std::fs::write(&take, walking_bvh(150)).unwrap();
+    assert_ok(
+        "synth",
+        &fw(&["synth", "samples/walk.fwalk.json", "-o", s(&take)]),
+    );
     let glb = dir.join("walk_loop.glb");
     let out = assert_ok(
         "bvh",
         &fw(&["cycle", s(&take), "-o", s(&glb), "--root-motion"]),
     );
     assert!(out.contains("window: frames"), "{out}");
-    assert!(glb.is_file());
+    let after = out.lines().find(|l| l.starts_with("seam after")).unwrap();
+    assert!(number_before(after, "mm") <= 1.0, "{after}");
+    let doc = glb_json(&glb);
+    assert_eq!(doc["animations"][0]["name"], "walk_loop");
+    assert_eq!(doc["animations"][0]["extras"]["root_mode"], "root_motion");
 }
 
 #[test]

@@ -10,14 +10,17 @@
 //!   ([`gltf_writer::LoopInfo`]);
 //! - BVH: the N frames (BVH players repeat the frames they have).
 //!
-//! Atomic and deterministic, as every export.
+//! Atomic and deterministic, as every export. The export pipeline
+//! ([`crate::export`], [`crate::export::ExportOptions::cycle`]) makes and
+//! writes cycles through here.
 
 use std::path::Path;
 
 use fingerwalk_core::cycle::Cycle;
-use fingerwalk_core::{Motion, atomic, bvh};
+use fingerwalk_core::{FileKind, Motion, atomic, bvh};
 
-use crate::gltf_writer::{self, Container, LoopInfo};
+use crate::export::Format;
+use crate::gltf_writer::{self, LoopInfo};
 use crate::{Error, Result};
 
 /// The loop's `extras`.
@@ -40,24 +43,19 @@ fn without_last_key(cycle: &Cycle) -> Result<Motion> {
     Ok(Motion::new(m.name(), m.fps(), m.skeleton().clone(), t, r)?)
 }
 
-/// Writes `cycle` to `path` (`.glb`, `.gltf` with a `.bin` beside it, or
-/// `.bvh`, by the extension). Returns the frames (keys) written.
-pub fn write_cycle(cycle: &Cycle, path: &Path) -> Result<usize> {
-    let is_bvh = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("bvh"));
-    if is_bvh {
-        let motion = without_last_key(cycle)?;
-        bvh::write_file(&motion, path)?;
-        return Ok(motion.frame_count());
-    }
+/// Writes `cycle` to `path` as `kind`. Returns the frames (keys) written.
+pub fn write_as(cycle: &Cycle, path: &Path, kind: FileKind) -> Result<usize> {
     let info = loop_info(cycle);
-    match Container::from_path(path) {
-        Some(Container::Glb) => {
+    match kind {
+        FileKind::Bvh => {
+            let motion = without_last_key(cycle)?;
+            bvh::write_file(&motion, path)?;
+            return Ok(motion.frame_count());
+        }
+        FileKind::Glb => {
             atomic::write(path, &gltf_writer::to_glb_with(&cycle.motion, Some(&info))?)?;
         }
-        Some(Container::Gltf) => {
+        FileKind::Gltf => {
             let bin_path = path.with_extension("bin");
             let bin_name = bin_path
                 .file_name()
@@ -66,11 +64,22 @@ pub fn write_cycle(cycle: &Cycle, path: &Path) -> Result<usize> {
             let (json, bin) = gltf_writer::to_gltf_with(&cycle.motion, &bin_name, Some(&info))?;
             atomic::write_files(&[(&bin_path, &bin), (path, json.as_bytes())])?;
         }
-        None => {
+        _ => {
             return Err(Error::UnknownFormat {
                 path: path.to_path_buf(),
             });
         }
     }
     Ok(cycle.motion.frame_count())
+}
+
+/// Writes `cycle` to `path` (`.glb`, `.gltf` with a `.bin` beside it, or
+/// `.bvh`, by the extension). Returns the frames (keys) written.
+pub fn write_cycle(cycle: &Cycle, path: &Path) -> Result<usize> {
+    let kind = Format::motion_file_from_path(path)?
+        .file_kind()
+        .ok_or_else(|| Error::UnknownFormat {
+            path: path.to_path_buf(),
+        })?;
+    write_as(cycle, path, kind)
 }

@@ -48,6 +48,10 @@ pub enum Error {
     /// A render thread panicked (a bug).
     #[error(transparent)]
     Panicked(#[from] fingerwalk_core::work_queue::WorkerPanicked),
+    /// The take has no loop in it (standing only, no full stride, a time
+    /// outside it).
+    #[error(transparent)]
+    Cycle(#[from] fingerwalk_core::cycle::CycleError),
     /// An error of the core crate (BVH writing, resampling, atomic writes).
     #[error(transparent)]
     Core(#[from] fingerwalk_core::Error),

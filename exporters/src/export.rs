@@ -14,6 +14,10 @@
 //!    `.bvh`) or a folder of PNG frames ([`write_frames`], rendered on
 //!    every core). [`export`] picks by [`ExportOptions::format`].
 //!
+//! With [`ExportOptions::cycle`] a motion file is a walk cycle instead:
+//! after steps 1 and 3 a seamless loop is cut from the take ([`make_cycle`])
+//! and written as a loop ([`write_cycle`]).
+//!
 //! The format of an output is read from its name in one place,
 //! [`Format::from_path`]. Every file is written atomically (no partial
 //! output on failure) and deterministically.
@@ -21,6 +25,8 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+use fingerwalk_core::cycle::{self, Cycle, CycleOptions};
+use fingerwalk_core::features;
 use fingerwalk_core::rig::Rig;
 use fingerwalk_core::{FileKind, Motion, Quat, Rigid, Vec3, resample, work_queue};
 
@@ -179,6 +185,13 @@ pub struct ExportOptions {
     pub orbit: Option<Orbit>,
     /// PNG frames: worker threads; None: one per core.
     pub threads: Option<usize>,
+    /// A motion file of a seamless loop cut from the take (a walk cycle,
+    /// [`fingerwalk_core::cycle`]) instead of its frames: made after steps
+    /// 1 and 3 (motion, frame rate), so a loop at another rate is N frames
+    /// at that rate; [`Self::frames`] and [`Self::in_place`] do not apply
+    /// (the cycle's root mode says where the travel goes). See
+    /// [`make_cycle`] and [`write_cycle`].
+    pub cycle: Option<CycleOptions>,
 }
 
 impl Default for ExportOptions {
@@ -192,6 +205,7 @@ impl Default for ExportOptions {
             render: RenderOptions::default(),
             orbit: None,
             threads: None,
+            cycle: None,
         }
     }
 }
@@ -299,6 +313,10 @@ pub fn write_motion(take: &Take<'_>, path: &Path, options: &ExportOptions) -> Re
             path: path.to_path_buf(),
         });
     };
+    if options.cycle.is_some() {
+        let cycle = make_cycle(take, options)?;
+        return write_cycle(&cycle, path, options);
+    }
     let clip = prepare(take, options)?;
     let motion = match clip.written {
         Some((first, last)) => slice(&clip.motion, first, last, false)?,
@@ -313,6 +331,50 @@ pub fn write_motion(take: &Take<'_>, path: &Path, options: &ExportOptions) -> Re
     Ok(Written {
         frames: motion.frame_count(),
         fps: motion.fps(),
+        path,
+        first_frame_file: None,
+    })
+}
+
+/// The walk cycle [`ExportOptions::cycle`] asks for: the take's motion
+/// (cleaned or raw) at the export rate, its contacts (the take's, or
+/// detected on the motion for mocap), looped by
+/// [`fingerwalk_core::cycle::make_cycle`]. A take with no loop in it is
+/// [`Error::Cycle`], saying what is missing.
+pub fn make_cycle(take: &Take<'_>, options: &ExportOptions) -> Result<Cycle> {
+    let cycle_options = options.cycle.unwrap_or_default();
+    let source = if options.raw {
+        take.raw.ok_or(Error::NoRawMotion)?
+    } else {
+        take.cleaned
+    };
+    if source.frame_count() == 0 {
+        return Err(Error::EmptyClip(source.name().to_owned()));
+    }
+    let fps = options.fps.unwrap_or(source.fps());
+    let motion = resample::resample(source, fps)?;
+    let contacts = match take.contacts {
+        Some(c) => c
+            .clone()
+            .map(|flags| resample::resample_flags(&flags, source.fps(), fps)),
+        None => features::compute(&motion)?.contacts,
+    };
+    Ok(cycle::make_cycle(&motion, &contacts, &cycle_options)?)
+}
+
+/// Writes a walk cycle as one motion file ([`crate::cycle`]: N + 1 keys in
+/// glTF, N frames in BVH) at `options.format.output_path(path)`.
+pub fn write_cycle(cycle: &Cycle, path: &Path, options: &ExportOptions) -> Result<Written> {
+    let Some(kind) = options.format.file_kind() else {
+        return Err(Error::UnknownFormat {
+            path: path.to_path_buf(),
+        });
+    };
+    let path = options.format.output_path(path);
+    let frames = crate::cycle::write_as(cycle, &path, kind)?;
+    Ok(Written {
+        frames,
+        fps: cycle.fps(),
         path,
         first_frame_file: None,
     })

@@ -9,12 +9,11 @@
 
 use std::path::Path;
 
-use fingerwalk_core::cycle::{Cycle, CycleOptions, RootMode, Selection, make_cycle};
-use fingerwalk_core::resample::{resample, resample_flags};
+use fingerwalk_core::cycle::{Cycle, CycleOptions, RootMode, Selection};
 use fingerwalk_core::session::Session;
 use fingerwalk_core::synth::{self, SynthOptions};
-use fingerwalk_core::{Motion, bvh, features};
-use fingerwalk_exporters::cycle::write_cycle;
+use fingerwalk_core::{FileKind, bvh};
+use fingerwalk_exporters::export::{ExportOptions, Format, Take, make_cycle, write_cycle};
 
 use super::{export, model_arg};
 
@@ -28,71 +27,45 @@ pub struct Args<'a> {
     pub model: Option<&'a Path>,
 }
 
-fn is_bvh(path: &Path) -> bool {
-    path.extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("bvh"))
-}
-
-/// The take and its contacts (per foot, per frame), at `fps` when given:
-/// a BVH's detected contacts, or a session's synthesis and its input
-/// contacts.
-fn load_take(a: &Args<'_>) -> anyhow::Result<(Motion, [Vec<bool>; 2])> {
-    let named = |e: &dyn std::fmt::Display| anyhow::anyhow!("{}: {e}", a.input.display());
-    if is_bvh(a.input) {
-        let mut motion = bvh::read_file(a.input, bvh::ReadOptions::default())?;
-        if motion.frame_count() == 0 {
-            anyhow::bail!(
-                "{}: the take has no frames: no loop in it",
-                a.input.display()
-            );
-        }
-        if let Some(fps) = a.fps {
-            motion = resample(&motion, fps)?;
-        }
-        let contacts = features::compute(&motion).map_err(|e| named(&e))?.contacts;
-        return Ok((motion, contacts));
-    }
-    let session = Session::load(a.input)?;
-    let mut model = model_arg::load(a.model)?;
-    let result =
-        synth::synthesize(&mut model, &session, SynthOptions::default()).map_err(|e| named(&e))?;
-    let contacts = [0, 1].map(|k| result.inputs.iter().map(|f| f.contact[k]).collect());
-    let motion = result.cleaned;
-    Ok(match a.fps {
-        Some(fps) => (
-            resample(&motion, fps)?,
-            contacts.map(|c: Vec<bool>| resample_flags(&c, motion.fps(), fps)),
-        ),
-        None => (motion, contacts),
-    })
-}
-
 pub fn run(a: Args<'_>) -> anyhow::Result<()> {
     // The output's format first, so that a typo fails before any work.
-    export::Format::from_path(a.output)?;
+    let format = Format::motion_file_from_path(a.output)?;
     export::refuse_overwriting_input(a.input, a.output)?;
     if a.strides == 0 {
         anyhow::bail!("--strides must be at least 1 (a stride is a step of each foot)");
     }
-    let options = CycleOptions {
-        strides: a.strides,
-        selection: a.at_secs.map_or(Selection::Best, Selection::At),
-        root_mode: if a.root_motion {
-            RootMode::RootMotion
-        } else {
-            RootMode::InPlace
-        },
+    let options = ExportOptions {
+        format,
+        fps: a.fps,
+        cycle: Some(CycleOptions {
+            strides: a.strides,
+            selection: a.at_secs.map_or(Selection::Best, Selection::At),
+            root_mode: if a.root_motion {
+                RootMode::RootMotion
+            } else {
+                RootMode::InPlace
+            },
+        }),
+        ..Default::default()
     };
-    let (motion, contacts) = load_take(&a)?;
-    let cycle = make_cycle(&motion, &contacts, &options)
-        .map_err(|e| anyhow::anyhow!("{}: {e}", a.input.display()))?;
-    let keys = write_cycle(&cycle, a.output)?;
+    let named = |e: &dyn std::fmt::Display| anyhow::anyhow!("{}: {e}", a.input.display());
+    // A BVH's contacts are detected on it; a session's are its own.
+    let cycle = if FileKind::from_path(a.input) == Some(FileKind::Bvh) {
+        let motion = bvh::read_file(a.input, bvh::ReadOptions::default())?;
+        make_cycle(&Take::new(&motion), &options).map_err(|e| named(&e))?
+    } else {
+        let session = Session::load(a.input)?;
+        let mut model = model_arg::load(a.model)?;
+        let result = synth::synthesize(&mut model, &session, SynthOptions::default())
+            .map_err(|e| named(&e))?;
+        let contacts = [0, 1].map(|k| result.inputs.iter().map(|f| f.contact[k]).collect());
+        let take = Take::synthesized(&result.raw, &result.cleaned, Some(&contacts));
+        make_cycle(&take, &options).map_err(|e| named(&e))?
+    };
+    let written = write_cycle(&cycle, a.output, &options)?;
     print_report(&cycle);
     eprintln!(
-        "wrote {} ({keys} keys at {} fps: a loop of {} frames, {:.3} s, {})",
-        a.output.display(),
-        cycle.fps(),
+        "wrote {written}: a loop of {} frames, {:.3} s, {}",
         cycle.frames(),
         cycle.duration_secs(),
         cycle.root_mode.name()

@@ -157,6 +157,7 @@ pub fn export_options(s: &ExportSettings, camera: &CameraSettings, frames: usize
         render: camera.render_options(s.png_width, s.png_height, 2),
         orbit: camera.orbit.then(|| camera.orbit_view()),
         threads: None,
+        cycle: None,
     }
 }
 
