@@ -13,18 +13,17 @@ pub const CLIENT_TIMEOUT: Duration = Duration::from_secs(300);
 /// Lines of a client's output kept in a failure message.
 pub const TAIL_LINES: usize = 80;
 
-pub fn clients_required() -> bool {
-    std::env::var("FINGERWALK_REQUIRE_CLIENTS").is_ok_and(|v| v == "1")
-}
+/// Environment variable: `1` makes a missing client a failure, not a skip.
+pub const REQUIRE_CLIENTS_ENV: &str = "FINGERWALK_REQUIRE_CLIENTS";
 
-/// Fails when clients are required, otherwise prints why the test skips.
-/// Returns so that the caller can `return` after it.
-pub fn missing_client(what: &str) {
-    assert!(
-        !clients_required(),
-        "{what}, and FINGERWALK_REQUIRE_CLIENTS=1: run tools/install-clients.sh"
+/// Fails when clients are required, otherwise reports why `test` skips
+/// ([`crate::skip`]). Returns so that the caller can `return` after it.
+pub fn missing_client(test: &str, what: &str) {
+    crate::skip(
+        test,
+        &format!("{what} (run tools/install-clients.sh to install it)"),
+        Some(REQUIRE_CLIENTS_ENV),
     );
-    eprintln!("SKIPPED: {what} (run tools/install-clients.sh to install it)");
 }
 
 /// `program` as named by the environment variable `var`, or found on PATH.

@@ -120,12 +120,18 @@ fn loop_file_has_n_plus_one_keys_and_says_it_loops() {
 #[test]
 fn validator_reports_no_error_or_warning_on_loops() {
     let Some(node) = find_program("FINGERWALK_NODE", "node") else {
-        missing_client("node (Node.js) not found on PATH or at FINGERWALK_NODE");
+        missing_client(
+            "cycle_clients",
+            "node (Node.js) not found on PATH or at FINGERWALK_NODE",
+        );
         return;
     };
     let validator = workspace_root().join("tools/validator");
     if !validator.join("node_modules/gltf-validator").is_dir() {
-        missing_client("gltf-validator not installed in tools/validator");
+        missing_client(
+            "cycle_clients",
+            "gltf-validator not installed in tools/validator",
+        );
         return;
     }
     let dir = scratch_dir("cycle-validator");
@@ -190,12 +196,15 @@ fn dist(a: &serde_json::Value, b: &serde_json::Value) -> f64 {
 #[test]
 fn three_js_plays_the_loop_seamlessly() {
     let Some(node) = find_program("FINGERWALK_NODE", "node") else {
-        missing_client("node (Node.js) not found on PATH or at FINGERWALK_NODE");
+        missing_client(
+            "cycle_clients",
+            "node (Node.js) not found on PATH or at FINGERWALK_NODE",
+        );
         return;
     };
     let tools = workspace_root().join("tools/validator");
     if !tools.join("node_modules/three").is_dir() {
-        missing_client("three not installed in tools/validator");
+        missing_client("cycle_clients", "three not installed in tools/validator");
         return;
     }
     let dir = scratch_dir("cycle-three");
@@ -288,7 +297,10 @@ fn three_js_plays_the_loop_seamlessly() {
 #[test]
 fn blender_script_plays_the_loop_seamlessly() {
     let Some(blender) = find_program("FINGERWALK_BLENDER", "blender") else {
-        missing_client("blender not found on PATH or at FINGERWALK_BLENDER");
+        missing_client(
+            "cycle_clients",
+            "blender not found on PATH or at FINGERWALK_BLENDER",
+        );
         return;
     };
     let script = workspace_root().join("tools/blender/loop_cycle.py");

@@ -38,7 +38,7 @@ fn quantiles(label: &str, unit: &str, mut v: Vec<f32>) {
 
 #[test]
 fn every_take_with_a_full_stride_loops_seamlessly() {
-    let Some(dir) = dataset_train_dir() else {
+    let Some(dir) = dataset_train_dir("cycle_dataset") else {
         return;
     };
     let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
