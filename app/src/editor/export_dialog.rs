@@ -13,6 +13,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc::{Receiver, channel};
 
 use anyhow::Context as _;
+use fingerwalk_core::cycle::{CycleOptions, RootMode, Selection};
 use fingerwalk_core::{Motion, resample};
 use fingerwalk_exporters::export::{
     self, ExportOptions, Format, FrameRange, Progress, Take, fps_text,
@@ -39,6 +40,12 @@ pub struct ExportSettings {
     pub png_height: u32,
     /// Frame rate of the export; 0 = the take's own (no resampling).
     pub fps: f32,
+    /// Export a seamless walk cycle cut from the take (the best-scored
+    /// loop of [`Self::cycle_strides`] strides) instead of its frames; the
+    /// root-motion choice says where its travel goes. Motion files only.
+    pub cycle: bool,
+    /// Strides (a step of each foot) in the walk cycle, at least 1.
+    pub cycle_strides: usize,
 }
 
 /// Frame rates offered besides the take's own.
@@ -56,6 +63,8 @@ impl Default for ExportSettings {
             png_width: 1280,
             png_height: 720,
             fps: 0.0,
+            cycle: false,
+            cycle_strides: 1,
         }
     }
 }
@@ -157,7 +166,15 @@ pub fn export_options(s: &ExportSettings, camera: &CameraSettings, frames: usize
         render: camera.render_options(s.png_width, s.png_height, 2),
         orbit: camera.orbit.then(|| camera.orbit_view()),
         threads: None,
-        cycle: None,
+        cycle: (s.cycle && s.format.is_motion_file()).then(|| CycleOptions {
+            strides: s.cycle_strides.max(1),
+            selection: Selection::Best,
+            root_mode: if s.in_place {
+                RootMode::InPlace
+            } else {
+                RootMode::RootMotion
+            },
+        }),
     }
 }
 
@@ -187,6 +204,9 @@ pub fn run_export(
         None if s.format == Format::Bvh => format!("wrote {w}"),
         // glTF keys are in seconds: Blender places them by its scene
         // frame rate, which its importer leaves as it is.
+        None if options.cycle.is_some() => {
+            format!("wrote {w} (a walk cycle); in Blender run tools/blender/loop_cycle.py on it",)
+        }
         None => format!(
             "wrote {w}; set Blender's frame rate to {} before importing",
             fps_text(w.fps)
@@ -293,6 +313,22 @@ pub fn export_dialog_ui(
                         ui.radio_value(&mut settings.in_place, true, "in place");
                     });
                     ui.end_row();
+                    if settings.format.is_motion_file() {
+                        ui.label("Loop");
+                        ui.horizontal(|ui| {
+                            ui.checkbox(&mut settings.cycle, "walk cycle of")
+                                .on_hover_text(
+                                    "a seamless loop cut from the take (the stride with the best seam), instead of the frames",
+                                );
+                            ui.add_enabled(
+                                settings.cycle,
+                                egui::DragValue::new(&mut settings.cycle_strides)
+                                    .range(1..=8)
+                                    .suffix(" stride(s)"),
+                            );
+                        });
+                        ui.end_row();
+                    }
                     ui.label("Motion");
                     ui.horizontal(|ui| {
                         ui.radio_value(&mut settings.raw, false, "cleaned (foot lock)");
@@ -379,11 +415,75 @@ mod tests {
             (320, 200, 2)
         );
         assert_eq!(o.orbit, None);
+        assert_eq!(
+            o.cycle, None,
+            "no walk cycle unless asked, never for PNG frames"
+        );
+        let looped = ExportSettings {
+            format: Format::Glb,
+            cycle: true,
+            cycle_strides: 2,
+            ..s.clone()
+        };
+        let c = export_options(&looped, &camera, 10).cycle.expect("a cycle");
+        assert_eq!((c.strides, c.root_mode), (2, RootMode::InPlace));
+        let png = ExportSettings {
+            format: Format::Png,
+            ..looped.clone()
+        };
+        assert_eq!(export_options(&png, &camera, 10).cycle, None);
         camera.orbit = true;
         let o = export_options(&s, &camera, 10);
         assert_eq!(o.orbit, Some(camera.orbit_view()));
         let take_rate = ExportSettings::default();
         assert_eq!(export_options(&take_rate, &camera, 10).fps, None);
+    }
+
+    #[test]
+    fn a_walk_cycle_exports_as_a_loop() {
+        let dir = std::env::temp_dir().join(format!("fw-export-cycle-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("dir");
+        let session =
+            fingerwalk_core::generator::generate(&fingerwalk_core::generator::GeneratorParams {
+                duration_secs: 4.0,
+                ..fingerwalk_core::generator::GeneratorParams::walk()
+            });
+        let mut model = fingerwalk_core::synth::Model::builtin().expect("model");
+        let r = fingerwalk_core::synth::synthesize(&mut model, &session, Default::default())
+            .expect("synth");
+        let contacts = [0, 1].map(|k| r.inputs.iter().map(|f| f.contact[k]).collect());
+        let source = ExportSource {
+            raw: Arc::new(r.raw.clone()),
+            cleaned: Arc::new(r.cleaned.clone()),
+            contacts: Some(contacts),
+            camera: CameraSettings::default(),
+        };
+        let s = ExportSettings {
+            format: Format::Bvh,
+            path: dir.join("loop.bvh").to_string_lossy().into_owned(),
+            cycle: true,
+            in_place: true,
+            ..ExportSettings::default()
+        };
+        let msg = run_export(&source, &s, &|_| {}).expect("export");
+        assert!(msg.contains("loop.bvh"), "{msg}");
+        let back =
+            fingerwalk_core::bvh::read_file(dir.join("loop.bvh"), Default::default()).expect("bvh");
+        // One stride at 110 steps/min: about 33 frames, not the take's 121.
+        assert!(
+            (28..=38).contains(&back.frame_count()),
+            "{}",
+            back.frame_count()
+        );
+        // A take too short for the strides asked: an error, no file.
+        let too_many = ExportSettings {
+            path: dir.join("none.bvh").to_string_lossy().into_owned(),
+            cycle_strides: 8,
+            ..s
+        };
+        let e = run_export(&source, &too_many, &|_| {}).expect_err("no full stride");
+        assert!(format!("{e:#}").contains("no full stride"), "{e:#}");
+        assert!(!dir.join("none.bvh").exists());
     }
 
     #[test]
