@@ -123,9 +123,9 @@ pub struct Cycle {
     pub travel: Planar,
     /// Contacts of the loop's N frames.
     pub contacts: [Vec<bool>; 2],
-    /// The window's seam score in the take (the first of [`make_cycle`]'s
-    /// choices; the window closed is the best scored one whose closed seam
-    /// meets [`SeamMetrics::meets`], of the first [`MAX_CLOSED`]).
+    /// The window's seam score in the take. [`make_cycle`] closes the
+    /// best-scored window whose closed seam meets [`SeamMetrics::meets`]
+    /// (of the first [`MAX_CLOSED`]), so this is not always the lowest.
     pub score: SeamScore,
     /// The seam of the window cut straight from the take.
     pub before: SeamMetrics,
