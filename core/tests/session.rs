@@ -1223,6 +1223,63 @@ fn undo_history_order_and_redo_cleared_by_a_new_edit() {
 }
 
 #[test]
+fn replacing_the_session_is_one_undo_step_among_edits() {
+    let walk = generator::generate(&GeneratorParams::walk());
+    let run = generator::generate(&GeneratorParams::run());
+    assert_ne!(walk, run);
+    let mut ed = Editor::new(walk.clone());
+    ed.apply(Edit::SetStyle {
+        style: Some("elderly".into()),
+    })
+    .unwrap();
+    let styled = ed.session().clone();
+    // A drag is open when the new take arrives: the drag is its own step.
+    ed.begin_group();
+    ed.apply(Edit::SetStyle {
+        style: Some("active".into()),
+    })
+    .unwrap();
+    let rev = ed.revision();
+    ed.apply(Edit::ReplaceSession {
+        session: Box::new(run.clone()),
+    })
+    .unwrap();
+    assert!(!ed.in_group());
+    assert!(ed.revision() > rev);
+    assert_eq!(ed.session(), &run);
+    ed.end_group();
+    // An edit of the new take, then undo back through the replacement.
+    ed.apply(Edit::SetStyle { style: None }).unwrap();
+    assert!(ed.undo());
+    assert_eq!(ed.session(), &run);
+    assert!(ed.undo());
+    assert_eq!(ed.session().style(), Some("active"));
+    assert_eq!(ed.session().duration_secs(), walk.duration_secs());
+    assert!(ed.undo());
+    assert_eq!(ed.session(), &styled);
+    assert!(ed.undo());
+    assert_eq!(ed.session(), &walk);
+    assert!(!ed.undo());
+    // Redo in the same order.
+    assert!(ed.redo());
+    assert_eq!(ed.session(), &styled);
+    assert!(ed.redo());
+    assert_eq!(ed.session().style(), Some("active"));
+    assert!(ed.redo());
+    assert_eq!(ed.session(), &run);
+    assert!(ed.redo());
+    assert_eq!(ed.session().style(), None);
+    assert!(!ed.redo());
+    // Replacing the session by an equal one records nothing.
+    let rev = ed.revision();
+    ed.apply(Edit::ReplaceSession {
+        session: Box::new(ed.session().clone()),
+    })
+    .unwrap();
+    assert_eq!(ed.revision(), rev);
+}
+
+#[test]
 fn invariants_hold_under_random_edits() {
     // A little fuzz: many random edits on a generated take; after each the
     // session validates, and undoing everything restores the original.

@@ -1,48 +1,31 @@
-//! The open take: the session's [`Editor`] (edits and undo) plus what the
-//! editor adds on top: undoable replacement of the whole session (a new
-//! recording, a session made from a BVH), the file it came from and whether
-//! it has unsaved changes.
+//! The open take: the session's [`Editor`], which holds every change and
+//! its undo (replacing the whole session with a new recording or a session
+//! made from a BVH is an [`Edit::ReplaceSession`] like any other), plus
+//! what only the editor app needs: the file it came from and whether it
+//! has unsaved changes.
 
 use std::path::PathBuf;
 
 use fingerwalk_core::session::{Edit, EditRefused, Editor, Session};
 
-/// How many whole-session replacements undo can go back over.
-const MAX_REPLACED: usize = 20;
-
-/// What the next redo does: the inner editor's redo, or putting back a
-/// replaced session. Kept in order so that undo and redo interleave right.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum RedoKind {
-    Edit,
-    Replace,
-}
-
 #[derive(Debug)]
 pub struct Document {
     editor: Editor,
-    replaced: Vec<Editor>,
-    redo_replaced: Vec<Editor>,
-    redo_order: Vec<RedoKind>,
     /// Where the session is saved; None for a new take.
     pub path: Option<PathBuf>,
-    /// Increases on every change (edit, undo, redo, replacement), unlike
-    /// [`Editor::revision`], which restarts with each replaced editor.
-    revision: u64,
-    saved_revision: u64,
+    /// The editor's revision when the session was last saved; None when
+    /// it never was (a recovered take).
+    saved_revision: Option<u64>,
 }
 
 impl Document {
     /// A document for `session`, clean (no unsaved changes).
     pub fn new(session: Session, path: Option<PathBuf>) -> Self {
+        let editor = Editor::new(session);
         Self {
-            editor: Editor::new(session),
-            replaced: Vec::new(),
-            redo_replaced: Vec::new(),
-            redo_order: Vec::new(),
+            saved_revision: Some(editor.revision()),
+            editor,
             path,
-            revision: 1,
-            saved_revision: 1,
         }
     }
 
@@ -50,12 +33,14 @@ impl Document {
         self.editor.session()
     }
 
+    /// Increases on every change (edit, replacement, undo, redo); never 0,
+    /// so that 0 can stand for "nothing synthesized yet".
     pub fn revision(&self) -> u64 {
-        self.revision
+        self.editor.revision() + 1
     }
 
     pub fn is_dirty(&self) -> bool {
-        self.revision != self.saved_revision
+        self.saved_revision != Some(self.editor.revision())
     }
 
     /// Marks the current state as saved (to `path`).
@@ -63,22 +48,26 @@ impl Document {
         if path.is_some() {
             self.path = path;
         }
-        self.saved_revision = self.revision;
+        self.saved_revision = Some(self.editor.revision());
     }
 
     /// Marks the document as changed (e.g. a recovered take never saved).
     pub fn mark_dirty(&mut self) {
-        self.saved_revision = 0;
+        self.saved_revision = None;
     }
 
-    /// Applies one edit through [`Editor::apply`].
+    /// Applies one edit through [`Editor::apply`], the one undo boundary.
     pub fn apply(&mut self, edit: Edit) -> Result<(), EditRefused> {
-        let before = self.editor.revision();
-        self.editor.apply(edit)?;
-        if self.editor.revision() != before {
-            self.changed_forward();
-        }
-        Ok(())
+        self.editor.apply(edit)
+    }
+
+    /// Replaces the whole session as one undo step
+    /// ([`Edit::ReplaceSession`]).
+    pub fn replace_session(&mut self, session: Session) {
+        // A valid session cannot be refused; nothing to report.
+        let _ = self.editor.apply(Edit::ReplaceSession {
+            session: Box::new(session),
+        });
     }
 
     pub fn begin_group(&mut self) {
@@ -93,70 +82,20 @@ impl Document {
         self.editor.in_group()
     }
 
-    /// Replaces the whole session as one undo step.
-    pub fn replace_session(&mut self, session: Session) {
-        self.editor.end_group();
-        let old = std::mem::replace(&mut self.editor, Editor::new(session));
-        self.replaced.push(old);
-        if self.replaced.len() > MAX_REPLACED {
-            self.replaced.remove(0);
-        }
-        self.changed_forward();
-    }
-
     pub fn can_undo(&self) -> bool {
-        self.editor.can_undo() || !self.replaced.is_empty()
+        self.editor.can_undo()
     }
 
     pub fn can_redo(&self) -> bool {
-        !self.redo_order.is_empty()
+        self.editor.can_redo()
     }
 
     pub fn undo(&mut self) -> bool {
-        if self.editor.can_undo() {
-            if !self.editor.undo() {
-                return false;
-            }
-            self.redo_order.push(RedoKind::Edit);
-        } else if let Some(prev) = self.replaced.pop() {
-            let current = std::mem::replace(&mut self.editor, prev);
-            self.redo_replaced.push(current);
-            self.redo_order.push(RedoKind::Replace);
-        } else {
-            return false;
-        }
-        self.revision += 1;
-        true
+        self.editor.undo()
     }
 
     pub fn redo(&mut self) -> bool {
-        let Some(kind) = self.redo_order.pop() else {
-            return false;
-        };
-        match kind {
-            RedoKind::Edit => {
-                if !self.editor.redo() {
-                    return false;
-                }
-            }
-            RedoKind::Replace => {
-                let Some(next) = self.redo_replaced.pop() else {
-                    return false;
-                };
-                let current = std::mem::replace(&mut self.editor, next);
-                self.replaced.push(current);
-            }
-        }
-        self.revision += 1;
-        true
-    }
-
-    /// A new change: the redo history is gone (the inner editor clears its
-    /// own).
-    fn changed_forward(&mut self) {
-        self.revision += 1;
-        self.redo_order.clear();
-        self.redo_replaced.clear();
+        self.editor.redo()
     }
 }
 
@@ -216,6 +155,26 @@ mod tests {
         add(&mut doc, 0.1);
         assert!(!doc.can_redo());
         assert!(!doc.redo());
+    }
+
+    #[test]
+    fn a_replacement_during_a_drag_is_its_own_step() {
+        let mut doc = Document::new(session(5.0), None);
+        doc.begin_group();
+        add(&mut doc, 0.5);
+        doc.replace_session(session(2.0));
+        assert!(!doc.in_group(), "the drag's group is closed");
+        doc.end_group();
+        assert!(doc.undo());
+        assert_eq!(doc.session().duration_secs(), 5.0);
+        assert_eq!(doc.session().contacts(Foot::Left).len(), 1);
+        assert!(doc.undo());
+        assert_eq!(doc.session().contacts(Foot::Left).len(), 0);
+        let rev = doc.revision();
+        // Replacing a session by an equal one changes nothing.
+        doc.replace_session(doc.session().clone());
+        assert_eq!(doc.revision(), rev);
+        assert!(doc.can_redo());
     }
 
     #[test]

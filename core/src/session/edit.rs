@@ -84,6 +84,12 @@ pub enum Edit {
     SetStyle {
         style: Option<String>,
     },
+    /// Replace the whole session (a new recording, a session made from a
+    /// BVH, an import), as one undo step of its own: an open group is
+    /// closed first. The session is valid by construction.
+    ReplaceSession {
+        session: Box<Session>,
+    },
 }
 
 /// Why an edit was refused (or, inside a validation message, what is wrong
@@ -166,6 +172,10 @@ enum Change {
         before: Option<String>,
         after: Option<String>,
     },
+    Session {
+        before: Box<Session>,
+        after: Box<Session>,
+    },
 }
 
 impl Change {
@@ -174,6 +184,7 @@ impl Change {
             Change::Contact { before, after, .. } => before == after,
             Change::Steering { before, after } => before == after,
             Change::Style { before, after } => before == after,
+            Change::Session { before, after } => before == after,
         }
     }
 
@@ -278,6 +289,9 @@ impl Editor {
         let change = plan(&self.session, edit)?;
         if change.is_noop() {
             return Ok(());
+        }
+        if matches!(change, Change::Session { .. }) {
+            self.close_group();
         }
         perform(&mut self.session, &change, Direction::Forward);
         self.revision += 1;
@@ -402,6 +416,10 @@ fn perform(session: &mut Session, change: &Change, dir: Direction) {
         Change::Style { before, after } => {
             let (_, to) = pick(dir, before, after);
             session.style.clone_from(to);
+        }
+        Change::Session { before, after } => {
+            let (_, to) = pick(dir, before, after);
+            session.clone_from(to);
         }
     }
 }
@@ -550,6 +568,10 @@ fn plan(session: &Session, edit: Edit) -> Result<Change, EditRefused> {
                 after: style,
             })
         }
+        Edit::ReplaceSession { session: after } => Ok(Change::Session {
+            before: Box::new(session.clone()),
+            after,
+        }),
     }
 }
 
