@@ -22,10 +22,13 @@ pub struct DiffReport {
 /// Why two motions cannot be compared at all.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum CompareError {
+    /// The motions have different numbers of frames.
     #[error("frame counts differ: {0} and {1}")]
     Frames(usize, usize),
+    /// A joint of the first motion is not in the second (joints match by name).
     #[error("joint '{0}' of the first is missing from the second")]
     MissingJoint(String),
+    /// The first motion has no joints.
     #[error("no joints to compare")]
     NoJoints,
 }

@@ -4,20 +4,24 @@ use std::path::PathBuf;
 /// formats, the line, so that a user can find the problem.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
+    /// A file that cannot be read or written.
     #[error("{}: {source}", path.display())]
     Io {
         path: PathBuf,
         #[source]
         source: std::io::Error,
     },
+    /// A text file (BVH) that does not parse: the file, the line and why.
     #[error("{}:{line}: {message}", path.display())]
     Parse {
         path: PathBuf,
         line: usize,
         message: String,
     },
+    /// A skeleton that breaks an invariant (parents before children, names).
     #[error("invalid skeleton: {0}")]
     Skeleton(String),
+    /// A motion whose data does not fit its skeleton, or a bad frame rate.
     #[error("invalid motion: {0}")]
     Motion(String),
     /// The file is not a fingerwalk session, or its header is malformed.

@@ -230,3 +230,42 @@ fn unknown_style_is_a_clear_error() {
         .to_string();
     assert!(e.contains("moonwalk") && e.contains("normal"), "{e}");
 }
+
+#[test]
+fn a_start_state_that_does_not_fit_is_an_error() {
+    let mut m = model();
+    let session = generate(&GeneratorParams {
+        duration_secs: 1.0,
+        ..GeneratorParams::walk()
+    });
+    let dim = m.layout.dim();
+    let good = synth::Start {
+        state: m.meta.initial_state.clone(),
+        root_delta: [0.0; 3],
+    };
+    assert!(synth::synthesize_from(&mut m, &session, SynthOptions::default(), Some(&good)).is_ok());
+    let short = synth::Start {
+        state: vec![0.0; dim - 1],
+        root_delta: [0.0; 3],
+    };
+    let e = synth::synthesize_from(&mut m, &session, SynthOptions::default(), Some(&short))
+        .expect_err("a state one value short");
+    assert!(
+        matches!(e, synth::SynthError::StartState { expected, found, finite: true } if expected == dim && found == dim - 1),
+        "{e}"
+    );
+    assert!(
+        e.to_string()
+            .contains(&format!("(the model's state has {dim})")),
+        "{e}"
+    );
+    let mut state = m.meta.initial_state.clone();
+    state[0] = f32::NAN;
+    let nan = synth::Start {
+        state,
+        root_delta: [0.0; 3],
+    };
+    let e = synth::synthesize_from(&mut m, &session, SynthOptions::default(), Some(&nan))
+        .expect_err("a NaN in the state");
+    assert!(e.to_string().ends_with("not all finite"), "{e}");
+}

@@ -107,11 +107,23 @@ fn eval_clip(
                     fingerwalk_core::rig::Rig::detect(mocap.skeleton()).map_err(|e| named(&e))?;
                 let layout = fingerwalk_core::pose::StateLayout::new(mocap.skeleton(), &rig);
                 let dim = layout.dim();
-                let first = synth::Start {
-                    state: layout.states(&mocap, &feats)[..dim].to_vec(),
-                    root_delta: feats.root_delta(0),
+                // A clip whose skeleton is not the model's has no state the
+                // networks can start from: it starts from standing, and says
+                // so (a wrong-length start state is an error).
+                let r = if dim == model.layout.dim() {
+                    let first = synth::Start {
+                        state: layout.states(&mocap, &feats)[..dim].to_vec(),
+                        root_delta: feats.root_delta(0),
+                    };
+                    synth::synthesize_from(model, &session, options, Some(&first))
+                } else {
+                    eprintln!(
+                        "eval: {}: its skeleton is not the model's (state of {dim} values, the model's {}): the mocap condition starts from standing",
+                        path.display(),
+                        model.layout.dim()
+                    );
+                    synth::synthesize(model, &session, options)
                 };
-                let r = synth::synthesize_from(model, &session, options, Some(&first));
                 (r, None)
             }
             Condition::Standing => (synth::synthesize(model, &session, options), None),

@@ -96,12 +96,16 @@ pub enum Edit {
 /// with a part of a session). A refused edit changes nothing.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum EditRefused {
+    /// No contact has this id.
     #[error("there is no contact {0}")]
     UnknownContact(ContactId),
+    /// An added contact's id is taken (use [`Session::next_contact_id`]).
     #[error("contact id {0} is already in use")]
     DuplicateId(ContactId),
+    /// A time, offset or position is NaN or infinite.
     #[error("{field} = {value} is not a finite number")]
     NotFinite { field: &'static str, value: f32 },
+    /// A value outside the range the session allows.
     #[error("{field} = {value} is outside [{min}, {max}]")]
     OutOfRange {
         field: &'static str,
@@ -109,16 +113,20 @@ pub enum EditRefused {
         min: f32,
         max: f32,
     },
+    /// A contact whose start is not before its end.
     #[error("the contact would be empty: start {start_secs} s is not before end {end_secs} s")]
     EmptyInterval { start_secs: f32, end_secs: f32 },
+    /// Two contacts of one foot would overlap or touch.
     #[error("{foot} contact {id} would overlap (or touch) {foot} contact {other}")]
     Overlap {
         foot: Foot,
         id: ContactId,
         other: ContactId,
     },
+    /// A contact without any pad position.
     #[error("contact {id} has no pad position samples")]
     NoSamples { id: ContactId },
+    /// A pad sample outside its contact's interval.
     #[error(
         "contact {id}: sample {index} at {time_secs} s is outside the contact \
          [{start_secs}, {end_secs}] s"
@@ -130,23 +138,29 @@ pub enum EditRefused {
         start_secs: f32,
         end_secs: f32,
     },
+    /// Pad samples out of time order.
     #[error("contact {id}: sample {index} is earlier than the sample before it")]
     SamplesOutOfOrder { id: ContactId, index: usize },
+    /// A sample index past the contact's samples.
     #[error("contact {id} has {len} samples, there is no sample {index}")]
     UnknownSample {
         id: ContactId,
         index: usize,
         len: usize,
     },
+    /// A steering key index past the curve's keys.
     #[error("there is no steering key {index} (the curve has {len})")]
     UnknownKey { index: usize, len: usize },
+    /// Two steering keys at the same time.
     #[error("a steering key already exists at {time_secs} s")]
     KeyTimeTaken { time_secs: f32 },
+    /// A key moved onto or past a neighbour (indices would change).
     #[error(
         "steering key {index} can only move strictly between its neighbours' times \
          (to {time_secs} s refused)"
     )]
     KeyOrder { index: usize, time_secs: f32 },
+    /// A style that is not a short lower-case label.
     #[error(
         "style {0:?} is not a label: use 1 to 64 characters of a-z, 0-9, '-' or '_' \
          (e.g. \"normal\")"

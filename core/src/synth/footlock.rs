@@ -16,7 +16,7 @@ pub const BLEND_FRAMES: usize = 4;
 /// Returns a copy of `motion` with the feet locked through `contacts`
 /// (per foot, per frame).
 #[allow(clippy::needless_range_loop)] // frame indices address several arrays
-pub fn foot_lock(motion: &Motion, rig: &Rig, contacts: &[Vec<bool>; 2]) -> Motion {
+pub fn foot_lock(motion: &Motion, rig: &Rig, contacts: &[Vec<bool>; 2]) -> crate::Result<Motion> {
     let sk = motion.skeleton();
     let n = motion.frame_count();
     let nj = sk.len();
@@ -83,7 +83,6 @@ pub fn foot_lock(motion: &Motion, rig: &Rig, contacts: &[Vec<bool>; 2]) -> Motio
         translations,
         rotations,
     )
-    .unwrap_or_else(|_| motion.clone())
 }
 
 fn angle(a: Vec3, b: Vec3) -> f32 {

@@ -28,14 +28,31 @@ use crate::{Motion, Rigid};
 /// Errors of synthesis.
 #[derive(Debug, thiserror::Error)]
 pub enum SynthError {
+    /// The session's frame rate is not the model's.
     #[error("the session is at {session} fps but the model was trained at {model} fps")]
     Fps { session: f32, model: f32 },
+    /// The session's style is not one the model was trained on.
     #[error("unknown style '{style}' (the model knows: {known})")]
     UnknownStyle { style: String, known: String },
+    /// A take too short to step the networks even once.
     #[error("the session has {0} frame(s); at least 2 are needed")]
     TooShort(usize),
+    /// A network run failed, or gave non-finite values, at this frame.
     #[error("frame {frame}: {message}")]
     Network { frame: usize, message: String },
+    /// A start state that does not fit the model: its length is not the
+    /// model's state size, or it holds a non-finite value.
+    #[error("the start state has {found} value(s) (the model's state has {expected}){}",
+        if *.finite { "" } else { ", not all finite" })]
+    StartState {
+        expected: usize,
+        found: usize,
+        finite: bool,
+    },
+    /// The foot-lock clean-up could not build its motion.
+    #[error("foot lock: {0}")]
+    FootLock(#[source] crate::Error),
+    /// The progress callback asked to stop.
     #[error("cancelled")]
     Cancelled,
 }
@@ -184,7 +201,7 @@ pub fn synthesize_with_progress(
     let network_time = start.elapsed();
     let cleaned = if options.foot_lock {
         let contacts = [0, 1].map(|k| inputs.iter().map(|f| f.contact[k]).collect());
-        foot_lock(&raw, &model.rig, &contacts)
+        foot_lock(&raw, &model.rig, &contacts).map_err(SynthError::FootLock)?
     } else {
         raw.clone()
     };
@@ -233,7 +250,7 @@ fn run_inputs_progress(
     {
         let mut stream = Stream::new(model, style, inputs[0].target_yaw);
         if let Some(s) = start_from {
-            stream = stream.with_start(&s.state, s.root_delta);
+            stream = stream.with_start(&s.state, s.root_delta)?;
         }
         frames.push(stream.current().clone());
         for i in 0..n - 1 {

@@ -22,8 +22,10 @@ pub const TARGET_DIM: usize = 2;
 /// Errors of loading a model.
 #[derive(Debug, thiserror::Error)]
 pub enum ModelError {
+    /// Model metadata or a network that does not fit: the file and what is wrong.
     #[error("{}: {message}", path.display())]
     Invalid { path: PathBuf, message: String },
+    /// A model file that cannot be read.
     #[error("{}: {source}", path.display())]
     Io {
         path: PathBuf,

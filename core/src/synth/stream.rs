@@ -10,6 +10,7 @@
 
 use glam::{Quat, Vec3};
 
+use super::SynthError;
 use super::model::{CONTACT_DIM, Model};
 use crate::Rigid;
 use crate::features::{InputFrame, character_frame, wrap_angle};
@@ -78,13 +79,21 @@ impl<'m> Stream<'m> {
 
     /// Starts from a given state and previous root motion instead of the
     /// standing pose: re-synthesizing a mocap clip from its own first frame
-    /// (as in training, where every window starts from the data).
-    pub fn with_start(mut self, state: &[f32], root_delta: [f32; 3]) -> Self {
-        if state.len() == self.frame.state.len() && state.iter().all(|v| v.is_finite()) {
-            self.frame.state = state.to_vec();
-            self.root_delta = root_delta;
+    /// (as in training, where every window starts from the data). A state
+    /// of another length than the model's, or with a non-finite value, is
+    /// an error (it used to be ignored silently, starting from standing).
+    pub fn with_start(mut self, state: &[f32], root_delta: [f32; 3]) -> Result<Self, SynthError> {
+        let finite = state.iter().chain(&root_delta).all(|v| v.is_finite());
+        if state.len() != self.frame.state.len() || !finite {
+            return Err(SynthError::StartState {
+                expected: self.frame.state.len(),
+                found: state.len(),
+                finite,
+            });
         }
-        self
+        self.frame.state = state.to_vec();
+        self.root_delta = root_delta;
+        Ok(self)
     }
 
     /// The current frame (the initial pose before the first step).

@@ -67,10 +67,13 @@ pub const MAX_SIDE: u32 = 8192;
 /// Why rendering cannot start.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum RenderError {
+    /// An image side of 0 or above [`MAX_SIDE`].
     #[error("image size {0}x{1} is invalid (each side 1..={MAX_SIDE})")]
     Size(u32, u32),
+    /// A focal length outside 5 to 500 mm.
     #[error("focal length {0} mm is invalid (must be 5..=500)")]
     Focal(f32),
+    /// Supersampling outside 1 to 4.
     #[error("supersampling {0} is invalid (1..=4)")]
     Supersample(u32),
 }
