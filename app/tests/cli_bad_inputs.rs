@@ -1,7 +1,7 @@
 //! Every subcommand against bad input: a missing file, an unreadable one, a
 //! PNG or random bytes where a BVH or a session belongs, an empty take, a
 //! NaN in a session, a take of one frame, a take of one hour, and unknown
-//! options. DESIGN.md's contract: exit status 1 with one line on stderr
+//! options. The command line's contract: exit status 1 with one line on stderr
 //! that names the file and what is wrong; never a panic (101); clap's usage
 //! errors are 2; never an output file (or a temporary) left behind.
 

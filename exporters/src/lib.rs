@@ -1,5 +1,14 @@
-//! fingerwalk's exporters: glTF 2.0 (`.glb`, or `.gltf` + `.bin`) with a
-//! skin, a generated body mesh and one animation per clip.
+//! fingerwalk's exporters, with no UI:
+//!
+//! - [`export`], the one export pipeline every caller goes through: the
+//!   output [`export::Format`] read from its name, [`export::ExportOptions`]
+//!   (frames, frame rate, in place, raw or cleaned, walk cycles, render
+//!   settings), [`export::write_motion`] and [`export::write_frames`];
+//! - [`gltf_writer`]: glTF 2.0 (`.glb`, or `.gltf` + `.bin`) with a node per
+//!   joint, a skin, the generated body mesh ([`body`]) and the animation;
+//!   [`gltf_reader`] reads an animation back (for `diff` and the tests);
+//! - [`render`]: the software renderer of the editor's viewport and of the
+//!   PNG frames (body, footprints, root path; preset and orbit cameras).
 
 pub mod body;
 pub mod cycle;

@@ -1,6 +1,6 @@
 //! `fingerwalk eval --bvh DIR [--model DIR] [--json OUT]`: each clip's
 //! session is taken from the mocap, re-synthesized and compared with the
-//! mocap (DESIGN.md "Metrics"). The mocap's own row is the reference; the
+//! mocap (README, "Command line"). The mocap's own row is the reference; the
 //! raw network output and the foot-locked output are both reported.
 //!
 //! Three conditions (`--conditions`): `mocap` starts from the take's first

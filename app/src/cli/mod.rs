@@ -1,4 +1,4 @@
-//! The command line of DESIGN.md: the contract other tools and tests rely on.
+//! The command line (README, ARCHITECTURE.md): the contract other tools and tests rely on.
 
 mod convert;
 mod cycle;
@@ -235,7 +235,7 @@ pub struct DiffFailed;
 
 /// An error chain as one line, most specific last, skipping causes already
 /// contained in the message before them (thiserror messages often embed
-/// their source): the one-line message of DESIGN.md, also used for each
+/// their source): the one-line message of ARCHITECTURE.md, also used for each
 /// failed take of a batch.
 pub fn one_line(e: &anyhow::Error) -> String {
     let mut out = String::new();

@@ -1,4 +1,4 @@
-//! The evaluation metrics of DESIGN.md ("Metrics"), computed on any motion
+//! The evaluation metrics (`fingerwalk eval`), computed on any motion
 //! against the inputs it was made from and the mocap they came from.
 //! Sums and counts are kept so that clips pool into one figure (frame-
 //! weighted), and so that one clip's figures can be printed on their own.

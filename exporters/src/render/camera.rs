@@ -28,7 +28,7 @@ impl CameraPreset {
         }
     }
 
-    /// Parses a preset name (`fixed` is the side view, as in DESIGN.md).
+    /// Parses a preset name (`fixed` is the side view, as the README says).
     pub fn parse(name: &str) -> Option<Self> {
         match name {
             "follow" => Some(Self::Follow),
