@@ -57,6 +57,32 @@ def sample_inputs(tr, ds, n, seed=7):
     return x_m, h_m, x_g, h_g, x_p
 
 
+def initial_frame(ds):
+    """The frame synthesis starts from, and a note saying which it is.
+
+    With standing data: the first frame of the standing training take whose
+    hands hang lowest (the actors stand at rest before they gesture), a
+    standing pose as a user's take starts. Without: the first frame of the
+    plain walking training clip ("walk", style "normal") that starts most
+    still (other styles start in their own, sometimes odd, poses)."""
+    stand = ds.clips(False, True)
+    names = ds.meta["state"]["joints"]
+    if stand:
+        J = len(names)
+        hands = [names.index("Hand_L"), names.index("Hand_R")]
+        starts = [int(ds.clip_start[c]) for c in stand]
+        height = [sum(float(ds.t["state"][s, 6 * J + 3 * h + 1]) for h in hands) for s in starts]
+        k = int(np.argmin(height))
+        return starts[k], f"first frame of the standing take {ds.meta['clips'][stand[k]]['name']} (hands lowest)"
+    clips = ds.clips(False)
+    plain = [c for c in clips if ds.meta["clips"][c]["content"] == "walk" and ds.meta["clips"][c]["style"] == "normal"
+             and ds.meta["clips"][c]["name"].startswith("dataset-2")]
+    starts = [int(ds.clip_start[c]) for c in (plain or clips)]
+    speed = [float(np.abs(ds.t["root_delta"][s, :2]).sum()) for s in starts]
+    return starts[int(np.argmin(speed))], \
+        "state of the first frame of the plain walking training clip that starts most still"
+
+
 def export(tr, ds, out, settings):
     out = Path(out)
     move, pose = MoveExport(tr.move).eval(), PoseExport(tr.pose).eval()
@@ -98,12 +124,7 @@ def export(tr, ds, out, settings):
     # training clip ("walk", style "normal") that starts most still, a
     # neutral standing pose from the data itself (other styles start in
     # their own, sometimes odd, poses).
-    clips = ds.clips(False)
-    plain = [c for c in clips if ds.meta["clips"][c]["content"] == "walk" and ds.meta["clips"][c]["style"] == "normal"
-             and ds.meta["clips"][c]["name"].startswith("dataset-2")]
-    starts = [int(ds.clip_start[c]) for c in (plain or clips)]
-    speed = [float(np.abs(ds.t["root_delta"][s, :2]).sum()) for s in starts]
-    s0 = starts[int(np.argmin(speed))]
+    s0, s0_note = initial_frame(ds)
     metadata = {
         "format": "fingerwalk-model",
         "feature_version": FEATURE_VERSION,
@@ -114,7 +135,7 @@ def export(tr, ds, out, settings):
         "max_turn_rad": MAX_TURN,
         "styles": meta["styles"],
         "initial_state": ds.t["state"][s0].tolist(),
-        "initial_state_note": "state of the first frame of the plain walking training clip that starts most still",
+        "initial_state_note": s0_note,
         "style_note": meta["style_note"],
         "state": meta["state"],
         "skeleton": meta["skeleton"],
@@ -146,6 +167,9 @@ def export(tr, ds, out, settings):
             "data": Path(ds.path).name,
             "clips_train": len(ds.clips(False)),
             "clips_val": len(ds.clips(True)),
+            "standing_data": Path(ds.standing_path).name if ds.standing_path else None,
+            "clips_standing_train": len(ds.clips(False, True)),
+            "clips_standing_val": len(ds.clips(True, True)),
             "frames": meta["frames"],
             "steps": tr.step,
             "minutes": round(tr.elapsed / 60, 2),

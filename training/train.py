@@ -47,10 +47,22 @@ def parse_args(argv=None):
     p.add_argument("--resume", action="store_true")
     p.add_argument("--val-every", type=int, default=200)
     p.add_argument("--name", default="fingerwalk-default")
+    p.add_argument("--standing", help="dataset file of standing takes (`fingerwalk dataset` of the standing "
+                   "subset); its windows train the lower body and root only (the arms' losses are masked)")
+    p.add_argument("--standing-fraction", type=float, default=0.2, help="share of standing windows in a batch")
     return p.parse_args(argv)
 
 
-WEIGHTS = {"r": 1.0, "fk": 1.0, "d": 0.1, "c": 2.0, "ct": 2.0}
+WEIGHTS = {"r": 1.0, "fk": 1.0, "d": 0.1, "c": 2.0, "ct": 2.0, "v": 0.1, "a": 0.3}
+
+# Joints whose losses count in standing windows: the standing takes' legs,
+# hips and feet are a clean reference, their arms and upper body gesture
+# (raise, wave, bow), which a standing character should not learn to do.
+LOWER_BODY = ("Hips", "UpperLeg_L", "LowerLeg_L", "Foot_L", "Toes_L", "UpperLeg_R", "LowerLeg_R", "Foot_R", "Toes_R")
+# Extra weight of the feet in the velocity and acceleration losses (the
+# pops at lift-off and touch-down are the feet's).
+FEET_WEIGHT = 3.0
+CM = 100.0  # velocities and accelerations per frame are in centimetres
 
 
 def wrap(a):
@@ -107,6 +119,14 @@ class Trainer:
                     return names.index(c)
             raise SystemExit(f"no joint among {cands} in the dataset")
         self.facing_joints = (find("UpperLeg_L"), find("UpperLeg_R"), find("UpperArm_L"), find("UpperArm_R"))
+        lower = torch.tensor([1.0 if n in LOWER_BODY else 0.0 for n in names])
+        self.lower_joints = lower
+        J = self.J
+        self.lower_state = torch.cat([lower.repeat_interleave(6), lower.repeat_interleave(3), lower.repeat_interleave(3)])
+        jw = torch.ones(J)
+        for j in list(self.ankles) + list(self.toes):
+            jw[j] = FEET_WEIGHT
+        self.joint_weight = jw / jw.mean()
         self.opt = torch.optim.AdamW(list(self.move.parameters()) + list(self.pose.parameters()), lr=args.lr,
                                      weight_decay=1e-4)
         self.step = 0
@@ -188,11 +208,26 @@ class Trainer:
         s_true = flat(state[:, w0 + 1 : w0 + 1 + n])
         terms = {}
         nz = self.pose.state
-        terms["r"] = ((nz(s_pred) - nz(s_true)) ** 2).mean() \
+        # Standing windows train the lower body and the root only.
+        standing = torch.as_tensor(w["standing"]).repeat_interleave(n).unsqueeze(1)  # [B n, 1]
+        m_state = 1.0 - standing * (1.0 - self.lower_state)  # [B n, D]
+        m_joint = 1.0 - standing * (1.0 - self.lower_joints)  # [B n, J]
+        terms["r"] = (m_state * (nz(s_pred) - nz(s_true)) ** 2).sum() / m_state.sum() \
             + ((self.move.rd(rd) - self.move.rd(flat(rd_true[:, w0 : w0 + n]))) ** 2).mean()
         pos = self.fk(s_pred, self.J)
         pos_true = s_true[:, 6 * self.J : 9 * self.J].reshape(-1, self.J, 3)
-        terms["fk"] = (((pos - pos_true) * DM) ** 2).mean()
+        terms["fk"] = (m_joint * (((pos - pos_true) * DM) ** 2).sum(2)).sum() / m_joint.sum() / 3.0
+        # Velocity and acceleration of every joint (feet weighted up), each
+        # frame's positions carried into the previous frame's character
+        # frame through the root motion: sudden jumps (pops at contact
+        # changes) and damped motion both cost.
+        rd_t = flat(rd_true[:, w0 : w0 + n])
+        vp = self.velocities(pos.reshape(B, n, self.J, 3), rd.reshape(B, n, 3))
+        vt = self.velocities(pos_true.reshape(B, n, self.J, 3), rd_t.reshape(B, n, 3))
+        mj = (m_joint * self.joint_weight).reshape(B, n, self.J)
+        terms["v"] = (mj[:, 1:] * ((vp - vt) ** 2).sum(3)).sum() / mj[:, 1:].sum()
+        ap, at = vp[:, 1:] - vp[:, :-1], vt[:, 1:] - vt[:, :-1]
+        terms["a"] = (mj[:, 2:] * ((ap - at) ** 2).sum(3)).sum() / mj[:, 2:].sum()
         # Facing of the predicted pose against the target (frame t+1).
         ul, ur, al, ar = self.facing_joints
         across = (pos[:, ul] - pos[:, ur]) + (pos[:, al] - pos[:, ar])
@@ -212,6 +247,16 @@ class Trainer:
         terms["c"] = lc
         terms["ct"] = lct
         return terms
+
+    def velocities(self, pos, rd):
+        """[B, n, J, 3] positions, each in its own character frame, and the
+        root motion [B, n, 3] into each frame -> [B, n - 1, J, 3] per-frame
+        displacements (cm) expressed in the earlier frame."""
+        p1, r = pos[:, 1:], rd[:, 1:]
+        c, s = torch.cos(r[..., 2]).unsqueeze(2), torch.sin(r[..., 2]).unsqueeze(2)
+        x, y, z = p1[..., 0], p1[..., 1], p1[..., 2]
+        carried = torch.stack([x * c + z * s + r[..., 0:1], y, -x * s + z * c + r[..., 1:2]], dim=3)
+        return (carried - pos[:, :-1]) * CM
 
     def total(self, terms):
         w = dict(WEIGHTS)
@@ -237,7 +282,7 @@ def main(argv=None):
     rng = np.random.default_rng(a.seed)
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
-    ds = Dataset(a.data)
+    ds = Dataset(a.data, a.standing)
     tr = Trainer(a, ds)
     ckpt = out / "checkpoint.pt"
     log_path = out / "train_log.csv"
@@ -247,12 +292,15 @@ def main(argv=None):
     elif log_path.exists():
         log_path.unlink()
     train_clips, val_clips = ds.clips(False), ds.clips(True) or ds.clips(False)
-    print(f"data: {len(train_clips)} train clips, {len(val_clips)} val clips, state dim {ds.state_dim}, "
+    stand_train = ds.clips(False, True)
+    stand_val = ds.clips(True, True) or stand_train
+    print(f"data: {len(train_clips)} train clips, {len(val_clips)} val clips, "
+          f"{len(stand_train)} + {len(stand_val)} standing clips, state dim {ds.state_dim}, "
           f"{ds.n_styles} styles (incl. none)")
     print(f"parameters: movement {param_count(tr.move):,}, pose {param_count(tr.pose):,}")
     budget = a.minutes * 60.0
     val_rng = np.random.default_rng(12345)
-    val_batch = ds.windows(val_clips, a.window, 64, val_rng)
+    val_batch = ds.mixed_windows(val_clips, stand_val, a.window, 64, val_rng, a.standing_fraction)
     new_log = not log_path.exists()
     log = open(log_path, "a", newline="")
     writer = csv.writer(log)
@@ -273,7 +321,7 @@ def main(argv=None):
         teacher_p = max(0.0, 1.0 - frac / 0.3)
         for g in tr.opt.param_groups:
             g["lr"] = a.lr * (0.05 + 0.95 * 0.5 * (1 + math.cos(math.pi * frac)))
-        w = ds.windows(train_clips, a.window, a.batch, rng)
+        w = ds.mixed_windows(train_clips, stand_train, a.window, a.batch, rng, a.standing_fraction)
         terms = tr.rollout(w, rng, teacher_p, train=True)
         loss = tr.total(terms)
         tr.opt.zero_grad()

@@ -8,6 +8,7 @@ use glam::Vec2;
 
 use crate::features::{InputFrame, MotionFeatures, runs};
 use crate::labels::parse_clip_name;
+use crate::session::pauses::stand_through_pauses;
 use crate::session::{
     Contact, ContactId, Contacts, Foot, Interpolation, Metadata, PadSample, Session, SessionParts,
     SteeringKey, check_style,
@@ -76,8 +77,16 @@ pub fn session_from_motion(motion: &Motion, feats: &MotionFeatures) -> Result<Se
 }
 
 /// The network inputs of every frame of a session: contact flags and pad
-/// positions (ground metres) per foot, and the target facing.
+/// positions (ground metres) per foot, and the target facing. Pauses longer
+/// than a flight phase are standing ([`crate::session::pauses`]).
 pub fn session_inputs(session: &Session) -> Vec<InputFrame> {
+    let mut inputs = contact_inputs(session);
+    stand_through_pauses(&mut inputs, session.fps());
+    inputs
+}
+
+/// The network inputs as the session's contacts say, pauses as they are.
+fn contact_inputs(session: &Session) -> Vec<InputFrame> {
     (0..session.frame_count())
         .map(|i| {
             let t = session.time_of_frame(i);

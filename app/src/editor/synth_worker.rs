@@ -12,6 +12,7 @@ use std::time::{Duration, Instant};
 use fingerwalk_core::features::InputFrame;
 use fingerwalk_core::rig::Rig;
 use fingerwalk_core::session::Session;
+use fingerwalk_core::session::pauses::LivePauses;
 use fingerwalk_core::synth::{self, Model, Stream, SynthError, SynthOptions};
 use fingerwalk_core::{Motion, Quat, Skeleton, Vec3};
 
@@ -204,7 +205,9 @@ fn live(
     jobs: &Receiver<Job>,
     send: &dyn Fn(Reply),
 ) -> Option<Job> {
+    let fps = model.meta.fps;
     let mut stream = Stream::new(model, style, yaw);
+    let mut pauses = LivePauses::default();
     let mut deferred = None;
     let (mut t, mut r) = (Vec::new(), Vec::new());
     let mut failed = false;
@@ -214,10 +217,14 @@ fn live(
             Err(_) => return None,
         };
         match job {
-            Job::LiveStep { input, target_yaw } => {
+            Job::LiveStep {
+                mut input,
+                target_yaw,
+            } => {
                 if failed {
                     continue;
                 }
+                pauses.apply(&mut input, fps);
                 let start = Instant::now();
                 match stream.step(&input, target_yaw) {
                     Ok(frame) => {

@@ -16,6 +16,7 @@
 mod edit;
 mod json;
 mod model;
+pub mod pauses;
 pub mod recorder;
 mod steering;
 

@@ -1,8 +1,11 @@
 //! Foot-lock clean-up after the networks: through every input contact the
 //! foot's ground point is held where it was on average (horizontally; its
 //! height stays the network's), by two-bone IK on the leg, with the foot
-//! keeping its world orientation. The correction fades out over a few
-//! frames on either side of the contact so that nothing pops.
+//! keeping its world orientation. The correction fades in before and out
+//! after the contact over [`BLEND_FRAMES`] frames with a smoothstep, whose
+//! velocity and acceleration are zero at both ends, so that engaging and
+//! releasing the lock adds no jump (a linear fade starts and stops the
+//! correction at once, a pop in acceleration).
 
 use glam::{Quat, Vec3};
 
@@ -11,7 +14,14 @@ use crate::rig::Rig;
 use crate::{Motion, Rigid};
 
 /// Frames over which the correction fades in before and out after a contact.
-pub const BLEND_FRAMES: usize = 4;
+pub const BLEND_FRAMES: usize = 6;
+
+/// Weight of the correction `k` frames outside a contact (k >= 1):
+/// smoothstep from 1 at the contact to 0 at `BLEND_FRAMES + 1` frames away.
+fn fade(k: usize) -> f32 {
+    let x = 1.0 - k as f32 / (BLEND_FRAMES + 1) as f32;
+    x * x * (3.0 - 2.0 * x)
+}
 
 /// Returns a copy of `motion` with the feet locked through `contacts`
 /// (per foot, per frame).
@@ -47,9 +57,9 @@ pub fn foot_lock(motion: &Motion, rig: &Rig, contacts: &[Vec<bool>; 2]) -> crate
             let lock = (a..b).map(mid).sum::<Vec3>() / (b - a) as f32;
             for f in a.saturating_sub(BLEND_FRAMES)..(b + BLEND_FRAMES).min(n) {
                 let w = if f < a {
-                    1.0 - (a - f) as f32 / (BLEND_FRAMES + 1) as f32
+                    fade(a - f)
                 } else if f >= b {
-                    1.0 - (f + 1 - b) as f32 / (BLEND_FRAMES + 1) as f32
+                    fade(f + 1 - b)
                 } else {
                     1.0
                 };

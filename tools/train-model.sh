@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Reproduces the shipped model in one command:
+#   bash tools/train-model.sh [RUN_DIR] [MINUTES]
+# 1. `fingerwalk dataset` of the locomotion takes and of the standing takes
+#    ($FINGERWALK_DATA, default ../shared/data);
+# 2. training on one CPU thread (PyTorch, the venv of tools/install-trainer.sh),
+#    with checkpoints in RUN_DIR: run the same command again to resume a
+#    stopped run (it continues from RUN_DIR/checkpoint.pt);
+# 3. the ONNX files and metadata land in RUN_DIR/model; copy them into
+#    models/ with `cp RUN_DIR/model/{movement.onnx,pose.onnx,model.json,check.json,train_log.csv,loss_curves.png} models/`.
+# FINGERWALK_BIN: a fingerwalk binary to use instead of building one.
+set -euo pipefail
+repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$repo"
+run=${1:-$repo/target/train-run}
+minutes=${2:-75}
+data=${FINGERWALK_DATA:-$repo/../shared/data}
+for d in bandai-namco-locomotion bandai-namco-standing; do
+    [ -d "$data/$d/train" ] || { echo "train-model: $data/$d/train not found (set FINGERWALK_DATA)" >&2; exit 1; }
+done
+if [ -z "${FINGERWALK_BIN:-}" ]; then
+    cargo build --release -p fingerwalk
+    FINGERWALK_BIN="${CARGO_TARGET_DIR:-$repo/target}/release/fingerwalk"
+fi
+mkdir -p "$run"
+if [ ! -f "$run/bandai.safetensors" ]; then
+    "$FINGERWALK_BIN" dataset --bvh "$data/bandai-namco-locomotion/train" -o "$run/bandai"
+fi
+if [ ! -f "$run/standing.safetensors" ]; then
+    "$FINGERWALK_BIN" dataset --bvh "$data/bandai-namco-standing/train" -o "$run/standing"
+fi
+venv="$(bash tools/install-trainer.sh </dev/null | tail -n 1)"
+resume=()
+[ -f "$run/model/checkpoint.pt" ] && resume=(--resume)
+"$venv/bin/python" -m training.train --data "$run/bandai.safetensors" \
+    --standing "$run/standing.safetensors" --standing-fraction 0.2 \
+    --out "$run/model" --minutes "$minutes" --batch 64 --window 60 --threads 1 "${resume[@]}"
