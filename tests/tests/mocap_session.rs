@@ -6,6 +6,7 @@
 use fingerwalk_core::features::{self, InputFrame, wrap_angle};
 use fingerwalk_core::mocap_session::{session_from_motion, session_inputs};
 use fingerwalk_core::session::Session;
+use fingerwalk_core::session::pauses::stand_through_pauses;
 use fingerwalk_core::{Motion, bvh};
 use fingerwalk_tests::{dataset_train_dir, scratch_dir, walking_bvh};
 
@@ -35,7 +36,12 @@ fn assert_same_inputs(a: &[InputFrame], b: &[InputFrame], what: &str) {
 
 fn check(motion: &Motion, what: &str) {
     let feats = features::compute(motion).unwrap();
-    let direct = feats.inputs();
+    // The session path reads a pause longer than a flight phase as standing
+    // (core::session::pauses); the same rule on the direct path. Mocap has
+    // no such pause (the longest flight in the dataset is 10 frames), but
+    // the fixture's lead-in is one.
+    let mut direct = feats.inputs();
+    stand_through_pauses(&mut direct, motion.fps());
     let session = session_from_motion(motion, &feats).unwrap();
     let path = scratch_dir("mocap-session").join(format!("{what}.fwalk.json"));
     session.save(&path).unwrap();
