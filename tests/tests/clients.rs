@@ -6,47 +6,24 @@
 //! print "SKIPPED: ..." and pass, unless `FINGERWALK_REQUIRE_CLIENTS=1` (as
 //! `.ci/run` sets), where they fail.
 
-use std::io::Read as _;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::process::Command;
 
 use fingerwalk_core::Motion;
 use fingerwalk_core::bvh::{self, ReadOptions};
 use fingerwalk_exporters::gltf_writer;
+use fingerwalk_tests::clients::{find_program, run_client as run, tail};
 use fingerwalk_tests::{scratch_dir, walking_bvh, workspace_root};
+
+/// Fails when clients are required, otherwise reports why the test skips.
+fn missing_client(what: &str) {
+    fingerwalk_tests::clients::missing_client("clients", what);
+}
 
 /// Frames of the fixture: 1.5 s at 30 fps.
 const FRAMES: usize = 45;
 /// How close Blender's joint positions must be to fingerwalk's, in metres.
 const TOLERANCE_M: f64 = 0.001;
-/// Longest a client may run before the test gives up on it.
-const CLIENT_TIMEOUT: Duration = Duration::from_secs(300);
-/// Lines of a client's output kept in a failure message.
-const TAIL_LINES: usize = 80;
-
-/// Fails when clients are required (`FINGERWALK_REQUIRE_CLIENTS=1`),
-/// otherwise reports why the test skips. Returns so that the caller can
-/// `return` after it.
-fn missing_client(what: &str) {
-    fingerwalk_tests::skip(
-        "clients",
-        &format!("{what} (run tools/install-clients.sh to install it)"),
-        Some("FINGERWALK_REQUIRE_CLIENTS"),
-    );
-}
-
-/// `program` as named by the environment variable `var`, or found on PATH.
-fn find_program(var: &str, program: &str) -> Option<PathBuf> {
-    if let Some(p) = std::env::var_os(var) {
-        let p = PathBuf::from(p);
-        return p.is_file().then_some(p);
-    }
-    let path = std::env::var_os("PATH").unwrap_or_default();
-    std::env::split_paths(&path)
-        .map(|dir| dir.join(program))
-        .find(|p| p.is_file())
-}
 
 /// The fixture motion, and where it was exported as `.glb` and `.gltf`.
 fn export_fixture(test: &str) -> (Motion, PathBuf, PathBuf) {
@@ -65,73 +42,6 @@ fn export_fixture(test: &str) -> (Motion, PathBuf, PathBuf) {
         );
     }
     (motion, glb, gltf)
-}
-
-/// Output of a finished client: exit status and stdout + stderr.
-struct Run {
-    success: bool,
-    status: String,
-    output: String,
-}
-
-/// Runs `cmd` with no stdin, collecting its output, killing it after
-/// [`CLIENT_TIMEOUT`].
-fn run(mut cmd: Command) -> Run {
-    let shown = format!("{cmd:?}");
-    let mut child = cmd
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap_or_else(|e| panic!("start {shown}: {e}"));
-    let mut out = child.stdout.take().expect("stdout piped");
-    let mut err = child.stderr.take().expect("stderr piped");
-    let out_reader = std::thread::spawn(move || {
-        let mut s = Vec::new();
-        let _ = out.read_to_end(&mut s);
-        s
-    });
-    let err_reader = std::thread::spawn(move || {
-        let mut s = Vec::new();
-        let _ = err.read_to_end(&mut s);
-        s
-    });
-    let start = Instant::now();
-    let (status, timed_out) = loop {
-        match child.try_wait().expect("wait for client") {
-            Some(status) => break (status, false),
-            None if start.elapsed() > CLIENT_TIMEOUT => {
-                let _ = child.kill();
-                break (child.wait().expect("wait for killed client"), true);
-            }
-            None => std::thread::sleep(Duration::from_millis(50)),
-        }
-    };
-    let mut output = String::from_utf8_lossy(&out_reader.join().unwrap_or_default()).into_owned();
-    output.push_str(&String::from_utf8_lossy(
-        &err_reader.join().unwrap_or_default(),
-    ));
-    Run {
-        success: status.success() && !timed_out,
-        status: if timed_out {
-            format!("killed after {}s ({status})", CLIENT_TIMEOUT.as_secs())
-        } else {
-            status.to_string()
-        },
-        output,
-    }
-}
-
-/// The last [`TAIL_LINES`] lines of `text`.
-fn tail(text: &str) -> String {
-    let lines: Vec<&str> = text.lines().collect();
-    let from = lines.len().saturating_sub(TAIL_LINES);
-    let mut s = String::new();
-    if from > 0 {
-        s.push_str(&format!("[... {from} lines left out ...]\n"));
-    }
-    s.push_str(&lines[from..].join("\n"));
-    s
 }
 
 #[test]
