@@ -42,10 +42,15 @@ pub const MAX_FLIGHT_SECS: f32 = 0.4;
 /// the ground) sits a little nearer the right foot.
 pub const STANCE_PAD: [Vec2; 2] = [Vec2::new(-0.110, -0.003), Vec2::new(0.075, -0.016)];
 
+/// The longest flight phase in frames at `fps`.
+fn max_flight_frames(fps: f32) -> usize {
+    (MAX_FLIGHT_SECS * fps).floor() as usize
+}
+
 /// Turns every pause longer than [`MAX_FLIGHT_SECS`] into standing: both
 /// feet in contact at [`STANCE_PAD`]. `fps` is the inputs' frame rate.
 pub fn stand_through_pauses(inputs: &mut [InputFrame], fps: f32) {
-    let max_flight_frames = (MAX_FLIGHT_SECS * fps).floor() as usize;
+    let max_flight = max_flight_frames(fps);
     let mut i = 0;
     while i < inputs.len() {
         if inputs[i].contact.iter().any(|&c| c) {
@@ -56,7 +61,7 @@ pub fn stand_through_pauses(inputs: &mut [InputFrame], fps: f32) {
         while i < inputs.len() && !inputs[i].contact.iter().any(|&c| c) {
             i += 1;
         }
-        if i - start > max_flight_frames {
+        if i - start > max_flight {
             for f in &mut inputs[start..i] {
                 f.contact = [true, true];
                 f.pad = STANCE_PAD;
@@ -83,7 +88,7 @@ impl LivePauses {
             return;
         }
         self.airborne_frames += 1;
-        if self.airborne_frames > (MAX_FLIGHT_SECS * fps).floor() as usize {
+        if self.airborne_frames > max_flight_frames(fps) {
             frame.contact = [true, true];
             frame.pad = STANCE_PAD;
         }

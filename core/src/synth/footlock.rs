@@ -23,6 +23,18 @@ fn fade(k: usize) -> f32 {
     x * x * (3.0 - 2.0 * x)
 }
 
+/// Weight of the lock at frame `f` for a contact over frames `a..b`: 1
+/// inside it, fading outside it over [`BLEND_FRAMES`].
+fn lock_weight(f: usize, a: usize, b: usize) -> f32 {
+    if f < a {
+        fade(a - f)
+    } else if f >= b {
+        fade(f + 1 - b)
+    } else {
+        1.0
+    }
+}
+
 /// Returns a copy of `motion` with the feet locked through `contacts`
 /// (per foot, per frame).
 #[allow(clippy::needless_range_loop)] // frame indices address several arrays
@@ -56,22 +68,10 @@ pub fn foot_lock(motion: &Motion, rig: &Rig, contacts: &[Vec<bool>; 2]) -> crate
         for (a, b) in runs(&contacts[k][..n.min(contacts[k].len())], true) {
             let lock = (a..b).map(mid).sum::<Vec3>() / (b - a) as f32;
             for f in a.saturating_sub(BLEND_FRAMES)..(b + BLEND_FRAMES).min(n) {
-                let w = if f < a {
-                    fade(a - f)
-                } else if f >= b {
-                    fade(f + 1 - b)
-                } else {
-                    1.0
-                };
+                let w = lock_weight(f, a, b);
                 // Frames inside a contact win over fades of a neighbour.
                 if w > offset[f].0 {
-                    let anchor = if f < a {
-                        mid(a)
-                    } else if f >= b {
-                        mid(b - 1)
-                    } else {
-                        mid(f)
-                    };
+                    let anchor = mid(f.clamp(a, b - 1));
                     offset[f] = (w, (lock - anchor) * w);
                 }
             }
