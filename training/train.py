@@ -144,6 +144,26 @@ class Trainer:
         mask = contact.repeat_interleave(2, dim=1)
         return torch.cat([contact, pad * mask], dim=1)
 
+    def movement_input(self, contact, pad, yaw_ahead, yaw_p, rd_prev, style):
+        """The movement network's input for the step that makes frame t+1:
+        the contacts and pads of t+1, the target facing (LOOKAHEAD frames
+        ahead) relative to the current facing, clamped, as (sin, cos), the
+        previous root motion and the style. Returns (c_in, target, x_m).
+        The synthesis stream assembles the same (core/src/synth/inputs.rs;
+        tests/tests/inputs_python.rs compares the numbers)."""
+        c_in = self.contact_input(contact, pad)
+        rel = wrap(yaw_ahead - yaw_p).clamp(-MAX_TURN, MAX_TURN)
+        target = torch.stack([torch.sin(rel), torch.cos(rel)], dim=1)
+        x_m = torch.cat([rd_prev, c_in, target, style], dim=1)
+        return c_in, target, x_m
+
+    def pose_inputs(self, c_in, target, s, style, rd):
+        """The pose network's gate and main inputs, with the root motion rd
+        the movement network predicted for this step: (x_g, x_p)."""
+        x_g = torch.cat([c_in, style], dim=1)
+        x_p = torch.cat([c_in, target, s, style, rd], dim=1)
+        return x_g, x_p
+
     def foot_points(self, pos):
         """[B, J, 3] -> [B, 2, 2] (x, z) of the mid-foot of each foot."""
         pts = [(pos[:, a] + pos[:, t]) * 0.5 for a, t in zip(self.ankles, self.toes)]
@@ -175,13 +195,10 @@ class Trainer:
         preds_s, preds_rd, preds_yaw = [], [], []
         for t in range(T):
             warm = t < a.warmup_frames
-            c_in = self.contact_input(contact_in[:, t + 1], pad_in[:, t + 1].reshape(B, 4))
-            rel = wrap(yaw_ahead[:, t] - yaw_p).clamp(-MAX_TURN, MAX_TURN)
-            target = torch.stack([torch.sin(rel), torch.cos(rel)], dim=1)
-            x_m = torch.cat([rd_prev, c_in, target, style], dim=1)
+            c_in, target, x_m = self.movement_input(contact_in[:, t + 1], pad_in[:, t + 1].reshape(B, 4),
+                                                    yaw_ahead[:, t], yaw_p, rd_prev, style)
             rd, h_m = self.move(x_m, h_m)
-            x_g = torch.cat([c_in, style], dim=1)
-            x_p = torch.cat([c_in, target, s, style, rd], dim=1)
+            x_g, x_p = self.pose_inputs(c_in, target, s, style, rd)
             s_next, h_g, _ = self.pose(x_g, h_g, x_p)
             if not warm:
                 preds_s.append(s_next)

@@ -2,76 +2,16 @@
 //! recording from injected touch events, dragging a contact on the
 //! timeline and undoing it, and exporting a .glb from the export dialog.
 
-use std::time::{Duration, Instant};
+mod common;
 
-use egui::{Event, Key, Modifiers, Pos2, TouchDeviceId, TouchId, TouchPhase, Vec2 as EVec2};
+use common::editor::{STEP_DT, drawn_timeline, harness, step_until, touch, walk};
+use egui::{Key, Modifiers, TouchPhase, Vec2 as EVec2};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use fingerwalk::editor::pad::PadGeometry;
-use fingerwalk::editor::timeline::TimelineLayout;
 use fingerwalk::editor::{EditorApp, Launch};
-use fingerwalk_core::generator::{GeneratorParams, generate};
-use fingerwalk_core::session::{Foot, Session};
+use fingerwalk_core::session::Foot;
 use glam::Vec2;
-
-const STEP_DT: f32 = 1.0 / 30.0;
-
-fn harness(session: Option<Session>) -> Harness<'static, EditorApp> {
-    let app = EditorApp::headless(Launch {
-        session,
-        ..Default::default()
-    });
-    Harness::builder()
-        .with_size(EVec2::new(1400.0, 900.0))
-        .with_step_dt(STEP_DT)
-        .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app)
-}
-
-/// Steps (sleeping a little for the synthesis thread) until `done`.
-fn step_until(h: &mut Harness<'_, EditorApp>, what: &str, done: impl Fn(&EditorApp) -> bool) {
-    let start = Instant::now();
-    while !done(h.state()) {
-        assert!(
-            start.elapsed() < Duration::from_secs(240),
-            "timed out waiting for {what}"
-        );
-        h.step();
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
-
-/// A few frames so that every panel has drawn, then where the timeline put
-/// its tracks.
-fn drawn_timeline(h: &mut Harness<'_, EditorApp>) -> TimelineLayout {
-    for _ in 0..4 {
-        h.step();
-    }
-    h.state()
-        .rt
-        .timeline
-        .layout
-        .expect("the timeline was drawn")
-}
-
-fn walk(seconds: f32) -> Session {
-    generate(&GeneratorParams {
-        duration_secs: seconds,
-        ..GeneratorParams::walk()
-    })
-}
-
-fn touch(h: &mut Harness<'_, EditorApp>, id: u64, phase: TouchPhase, pos: Pos2) {
-    h.event(Event::Touch {
-        device_id: TouchDeviceId(7),
-        id: TouchId(id),
-        phase,
-        pos,
-        force: None,
-    });
-    h.step();
-    // Let the live stream keep up, as it would in real time.
-    std::thread::sleep(Duration::from_millis(5));
-}
 
 #[test]
 fn recording_touches_makes_contacts_and_steering() {

@@ -110,7 +110,8 @@ fn a_damaged_recovery_file_is_reported_and_kept() {
     h.step();
     h.step();
     let status = h.state().rt.status.clone();
-    let (msg, is_error) = status.expect("a status message");
+    let status = status.expect("a status message");
+    let (msg, is_error) = (status.text, status.is_error);
     assert!(
         is_error && msg.contains("cannot recover") && msg.contains("recovery.fwalk.json"),
         "{msg}"

@@ -9,22 +9,11 @@
 
 #![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
 
-use std::path::PathBuf;
 use std::process::Command;
 
 use fingerwalk_core::generator::{GeneratorParams, generate};
-use fingerwalk_core::synth::{self, Model, SynthOptions};
+use fingerwalk_core::synth::{self, Model};
 use fingerwalk_tests::{scratch_dir, walking_bvh, workspace_root};
-
-fn venv_python() -> Option<PathBuf> {
-    let venv = std::env::var_os("FINGERWALK_VENV")
-        .map(PathBuf::from)
-        .or_else(|| {
-            std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache/fingerwalk/venv"))
-        })?;
-    let py = venv.join("bin/python");
-    py.exists().then_some(py)
-}
 
 fn f32s(v: &serde_json::Value) -> Vec<f32> {
     v.as_array()
@@ -36,12 +25,7 @@ fn f32s(v: &serde_json::Value) -> Vec<f32> {
 
 #[test]
 fn trainer_smoke_test() {
-    let Some(python) = venv_python() else {
-        fingerwalk_tests::skip(
-            "trainer_smoke_test",
-            "trainer venv not found (run tools/install-trainer.sh and set FINGERWALK_VENV)",
-            Some("FINGERWALK_REQUIRE_TRAINER"),
-        );
+    let Some(python) = fingerwalk_tests::trainer_python("trainer_smoke_test") else {
         return;
     };
     let root = scratch_dir("trainer-smoke");
@@ -97,7 +81,7 @@ fn trainer_smoke_test() {
     assert!(log.contains("ONNX vs PyTorch"), "{log}");
 
     // tract from Rust against the PyTorch outputs recorded by the export.
-    let mut model = Model::from_dir(&out).expect("exported model loads in tract");
+    let model = Model::from_dir(&out).expect("exported model loads in tract");
     let check: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("check.json")).expect("check.json"))
             .expect("json");
@@ -122,6 +106,6 @@ fn trainer_smoke_test() {
     let mut p = GeneratorParams::walk();
     p.duration_secs = 2.0;
     p.style = None;
-    let r = synth::synthesize(&mut model, &generate(&p), SynthOptions::default()).expect("synth");
+    let r = synth::synthesize(&model, &synth::SynthRequest::new(&generate(&p))).expect("synth");
     assert!(r.raw.frame_count() > 50);
 }

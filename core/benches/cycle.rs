@@ -9,18 +9,18 @@ use std::time::Instant;
 
 use fingerwalk_core::cycle::{CycleOptions, RootMode, make_cycle};
 use fingerwalk_core::generator::{GeneratorParams, generate};
-use fingerwalk_core::synth::{self, Model, SynthOptions};
+use fingerwalk_core::synth::{self, Model};
 
 /// The budget for finding and closing a cycle in a 60 s take.
 const TARGET_MS: f64 = 50.0;
 const RUNS: usize = 15;
 
 fn main() {
-    let mut model = Model::builtin().expect("built-in model");
+    let model = Model::builtin().expect("built-in model");
     let mut p = GeneratorParams::walk_with_turn();
     p.duration_secs = 60.0;
     let session = generate(&p);
-    let s = synth::synthesize(&mut model, &session, SynthOptions::default()).expect("synth");
+    let s = synth::synthesize(&model, &synth::SynthRequest::new(&session)).expect("synth");
     let contacts = [0, 1].map(|k| s.inputs.iter().map(|f| f.contact[k]).collect());
     let motion = s.cleaned;
     for root_mode in [RootMode::InPlace, RootMode::RootMotion] {

@@ -5,10 +5,10 @@
 use std::time::Instant;
 
 use fingerwalk_core::generator::{GeneratorParams, generate};
-use fingerwalk_core::synth::{self, Model, SynthOptions};
+use fingerwalk_core::synth::{self, Model};
 
 fn main() {
-    let mut model = Model::builtin().expect("built-in model");
+    let model = Model::builtin().expect("built-in model");
     let mx = model.meta.movement.inputs["x"].iter().product::<usize>();
     let mh = model.meta.movement.inputs["h"].iter().product::<usize>();
     let gx = model.meta.pose.inputs["x_gate"].iter().product::<usize>();
@@ -53,7 +53,7 @@ fn main() {
     p.duration_secs = 60.0;
     let session = generate(&p);
     let t = Instant::now();
-    let r = synth::synthesize(&mut model, &session, SynthOptions::default()).expect("synth");
+    let r = synth::synthesize(&model, &synth::SynthRequest::new(&session)).expect("synth");
     let secs = t.elapsed().as_secs_f64();
     println!(
         "60 s take: {} frames in {secs:.3} s ({:.1} us/frame, foot lock included)",

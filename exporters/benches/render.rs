@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use fingerwalk_core::generator::{GeneratorParams, generate};
-use fingerwalk_core::synth::{self, Model, SynthOptions};
+use fingerwalk_core::synth::{self, Model};
 use fingerwalk_exporters::render::{self, RenderOptions, Scene};
 
 fn main() {
@@ -19,8 +19,8 @@ fn main() {
     let mut p = GeneratorParams::walk_with_turn();
     p.duration_secs = (frames.max(2) - 1) as f32 / 30.0;
     let session = generate(&p);
-    let mut model = Model::builtin().expect("model");
-    let r = synth::synthesize(&mut model, &session, SynthOptions::default()).expect("synth");
+    let model = Model::builtin().expect("model");
+    let r = synth::synthesize(&model, &synth::SynthRequest::new(&session)).expect("synth");
     let contacts = [0, 1].map(|k| r.inputs.iter().map(|f| f.contact[k]).collect());
     let scene = Scene::new(&r.cleaned, Some(&contacts));
     let opts = RenderOptions::default();

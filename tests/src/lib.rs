@@ -184,6 +184,31 @@ pub fn dataset_train_dir(test: &str) -> Option<PathBuf> {
     }
 }
 
+/// Environment variable: `1` makes the trainer's tests fail instead of
+/// skip when its venv is missing (`.ci/run` sets it).
+pub const REQUIRE_TRAINER_ENV: &str = "FINGERWALK_REQUIRE_TRAINER";
+
+/// The Python of the trainer's venv (`FINGERWALK_VENV`, or the default of
+/// `tools/install-trainer.sh`). `None` when there is none, so that the
+/// trainer's tests skip ([`skip`], naming `test`); a failure when
+/// [`REQUIRE_TRAINER_ENV`] is `1`.
+pub fn trainer_python(test: &str) -> Option<PathBuf> {
+    let venv = std::env::var_os("FINGERWALK_VENV")
+        .map(PathBuf::from)
+        .or_else(|| {
+            std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache/fingerwalk/venv"))
+        });
+    let py = venv.map(|v| v.join("bin/python")).filter(|p| p.exists());
+    if py.is_none() {
+        skip(
+            test,
+            "trainer venv not found (run tools/install-trainer.sh and set FINGERWALK_VENV)",
+            Some(REQUIRE_TRAINER_ENV),
+        );
+    }
+    py
+}
+
 /// The workspace root.
 pub fn workspace_root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

@@ -13,7 +13,7 @@ use std::process::Command;
 
 use fingerwalk_core::cycle::{Cycle, CycleOptions, RootMode, make_cycle};
 use fingerwalk_core::generator::{GeneratorParams, generate};
-use fingerwalk_core::synth::{self, Model, SynthOptions};
+use fingerwalk_core::synth::{self, Model};
 use fingerwalk_exporters::cycle::write_cycle;
 use fingerwalk_tests::{
     clients::{find_program, missing_client, run_client, tail},
@@ -26,9 +26,9 @@ const TOLERANCE_M: f64 = 0.001;
 
 /// A synthesized 8 s walk and its loop in `mode`.
 fn walk_cycle(mode: RootMode) -> Cycle {
-    let mut model = Model::builtin().expect("built-in model");
+    let model = Model::builtin().expect("built-in model");
     let session = generate(&GeneratorParams::walk());
-    let s = synth::synthesize(&mut model, &session, SynthOptions::default()).expect("synth");
+    let s = synth::synthesize(&model, &synth::SynthRequest::new(&session)).expect("synth");
     let contacts = [0, 1].map(|k| s.inputs.iter().map(|f| f.contact[k]).collect());
     let mut motion = s.cleaned;
     motion.set_name("walk");

@@ -9,7 +9,7 @@
 use fingerwalk_core::compare::compare;
 use fingerwalk_core::cycle::{CycleOptions, RootMode, make_cycle};
 use fingerwalk_core::session::Session;
-use fingerwalk_core::synth::{self, Model, SynthOptions};
+use fingerwalk_core::synth::{self, Model};
 use fingerwalk_exporters::cycle::write_cycle;
 use fingerwalk_exporters::gltf_reader;
 use fingerwalk_tests::{scratch_dir, workspace_root};
@@ -26,8 +26,8 @@ fn extras(bytes: &[u8]) -> serde_json::Value {
 #[test]
 fn sample_walk_cycle_matches_its_golden_file() {
     let session = Session::load(&workspace_root().join("samples/walk.fwalk.json")).expect("sample");
-    let mut model = Model::builtin().expect("model");
-    let s = synth::synthesize(&mut model, &session, SynthOptions::default()).expect("synth");
+    let model = Model::builtin().expect("model");
+    let s = synth::synthesize(&model, &synth::SynthRequest::new(&session)).expect("synth");
     let contacts = [0, 1].map(|k| s.inputs.iter().map(|f| f.contact[k]).collect());
     let golden = workspace_root().join("tests/golden/cycle");
     let update = std::env::var_os("UPDATE_GOLDEN").is_some();

@@ -9,7 +9,7 @@
 
 use fingerwalk_core::compare::compare;
 use fingerwalk_core::session::Session;
-use fingerwalk_core::synth::{self, Model, SynthOptions};
+use fingerwalk_core::synth::{self, Model};
 use fingerwalk_exporters::{gltf_reader, gltf_writer};
 use fingerwalk_tests::workspace_root;
 
@@ -39,9 +39,9 @@ fn sample_sessions_match_their_golden_exports() {
             .trim_end_matches(".fwalk.json")
             .to_string();
         let session = Session::load(&path).expect("sample loads");
-        let run = |model: &mut Model| {
+        let run = |model: &Model| {
             let r =
-                synth::synthesize(model, &session, SynthOptions::default()).expect("synthesizes");
+                synth::synthesize(model, &synth::SynthRequest::new(&session)).expect("synthesizes");
             gltf_writer::to_glb(&r.cleaned).expect("export")
         };
         let first = run(&mut model);

@@ -9,7 +9,7 @@ use fingerwalk_core::Motion;
 use fingerwalk_core::generator::{GeneratorParams, generate};
 use fingerwalk_core::rig::Rig;
 use fingerwalk_core::session::{Contact, Session};
-use fingerwalk_core::synth::{self, Model, SynthOptions};
+use fingerwalk_core::synth::{self, Model};
 
 /// A 14 s walk with its contacts removed over [0, 2) s (the wait before the
 /// first step), [6, 8.5) s (a stop) and from 12 s on (the wait at the end).
@@ -52,9 +52,9 @@ fn mean_speed(track: &[glam::Vec2], fps: f32, a: f32, b: f32) -> f32 {
 
 #[test]
 fn pauses_stand_still_and_the_walk_goes_on_between_them() {
-    let mut model = Model::builtin().unwrap();
+    let model = Model::builtin().unwrap();
     let session = take_with_pauses();
-    let out = synth::synthesize(&mut model, &session, SynthOptions::default()).unwrap();
+    let out = synth::synthesize(&model, &synth::SynthRequest::new(&session)).unwrap();
     let fps = session.fps();
     let track = hips_track(&out.cleaned);
     let lead_in = mean_speed(&track, fps, 0.0, 1.9);

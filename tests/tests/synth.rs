@@ -33,7 +33,7 @@ fn tract_matches_pytorch_on_the_recorded_frames() {
         &std::fs::read(workspace_root().join("models/check.json")).expect("models/check.json"),
     )
     .expect("json");
-    let mut m = model();
+    let m = model();
     let f32s = |v: &serde_json::Value| -> Vec<f32> {
         v.as_array()
             .expect("array")
@@ -100,11 +100,11 @@ fn check_motion(motion: &fingerwalk_core::Motion, model: &Model) {
 
 #[test]
 fn a_thousand_frames_of_a_generated_walk_are_finite() {
-    let mut m = model();
+    let m = model();
     let mut p = GeneratorParams::walk_with_turn();
     p.duration_secs = 1000.0 / 30.0;
     let session = generate(&p);
-    let r = synth::synthesize(&mut m, &session, SynthOptions::default()).expect("synthesizes");
+    let r = synth::synthesize(&m, &synth::SynthRequest::new(&session)).expect("synthesizes");
     assert!(r.raw.frame_count() >= 1000);
     check_motion(&r.raw, &m);
     check_motion(&r.cleaned, &m);
@@ -112,7 +112,7 @@ fn a_thousand_frames_of_a_generated_walk_are_finite() {
 
 #[test]
 fn ten_minute_take_stays_stable() {
-    let mut m = model();
+    let m = model();
     let mut p = GeneratorParams::walk();
     p.duration_secs = 600.0;
     p.turns = vec![
@@ -128,23 +128,31 @@ fn ten_minute_take_stays_stable() {
         },
     ];
     let session = generate(&p);
-    let r = synth::synthesize(&mut m, &session, SynthOptions { foot_lock: false })
-        .expect("synthesizes");
+    let r = synth::synthesize(
+        &m,
+        &synth::SynthRequest::new(&session).options(SynthOptions { foot_lock: false }),
+    )
+    .expect("synthesizes");
     assert_eq!(r.raw.frame_count(), 18001);
     check_motion(&r.raw, &m);
 }
 
 #[test]
 fn stream_and_whole_take_agree_frame_by_frame() {
-    let mut m = model();
+    let m = model();
     let session = generate(&GeneratorParams::run());
     let style = m.session_style(&session).expect("style");
     let inputs: Vec<InputFrame> = session_inputs(&session);
-    let whole = synth::run_inputs(&mut m, &inputs, style, "x").expect("whole take");
+    let whole = synth::synthesize(
+        &m,
+        &synth::SynthRequest::new(&session).options(SynthOptions { foot_lock: false }),
+    )
+    .expect("whole take")
+    .raw;
     let la = m.meta.lookahead_frames;
     let mut frames = Vec::new();
     {
-        let mut stream = Stream::new(&mut m, style, inputs[0].target_yaw);
+        let mut stream = Stream::new(&m, style, inputs[0].target_yaw).expect("stream");
         frames.push(stream.current().clone());
         for i in 0..inputs.len() - 1 {
             frames.push(
@@ -155,7 +163,7 @@ fn stream_and_whole_take_agree_frame_by_frame() {
             );
         }
     }
-    let streamed = synth::motion_from_frames(&m, &frames, "x", 30.0);
+    let streamed = synth::motion_from_frames(&m, &frames, whole.name(), 30.0);
     assert_eq!(whole, streamed, "stream and whole take differ");
 }
 
@@ -222,10 +230,10 @@ fn bad_models_are_refused_with_clear_messages() {
 
 #[test]
 fn unknown_style_is_a_clear_error() {
-    let mut m = model();
+    let m = model();
     let mut p = GeneratorParams::walk();
     p.style = Some("moonwalk".into());
-    let e = synth::synthesize(&mut m, &generate(&p), SynthOptions::default())
+    let e = synth::synthesize(&m, &synth::SynthRequest::new(&generate(&p)))
         .unwrap_err()
         .to_string();
     assert!(e.contains("moonwalk") && e.contains("normal"), "{e}");
@@ -233,7 +241,7 @@ fn unknown_style_is_a_clear_error() {
 
 #[test]
 fn a_start_state_that_does_not_fit_is_an_error() {
-    let mut m = model();
+    let m = model();
     let session = generate(&GeneratorParams {
         duration_secs: 1.0,
         ..GeneratorParams::walk()
@@ -243,12 +251,12 @@ fn a_start_state_that_does_not_fit_is_an_error() {
         state: m.meta.initial_state.clone(),
         root_delta: [0.0; 3],
     };
-    assert!(synth::synthesize_from(&mut m, &session, SynthOptions::default(), Some(&good)).is_ok());
+    assert!(synth::synthesize(&m, &synth::SynthRequest::new(&session).start(Some(&good))).is_ok());
     let short = synth::Start {
         state: vec![0.0; dim - 1],
         root_delta: [0.0; 3],
     };
-    let e = synth::synthesize_from(&mut m, &session, SynthOptions::default(), Some(&short))
+    let e = synth::synthesize(&m, &synth::SynthRequest::new(&session).start(Some(&short)))
         .expect_err("a state one value short");
     assert!(
         matches!(e, synth::SynthError::StartState { expected, found, finite: true } if expected == dim && found == dim - 1),
@@ -265,7 +273,7 @@ fn a_start_state_that_does_not_fit_is_an_error() {
         state,
         root_delta: [0.0; 3],
     };
-    let e = synth::synthesize_from(&mut m, &session, SynthOptions::default(), Some(&nan))
+    let e = synth::synthesize(&m, &synth::SynthRequest::new(&session).start(Some(&nan)))
         .expect_err("a NaN in the state");
     assert!(e.to_string().ends_with("not all finite"), "{e}");
 }

@@ -11,7 +11,7 @@ use std::path::Path;
 
 use fingerwalk_core::cycle::{Cycle, CycleOptions, RootMode, Selection};
 use fingerwalk_core::session::Session;
-use fingerwalk_core::synth::{self, SynthOptions};
+use fingerwalk_core::synth;
 use fingerwalk_core::{FileKind, bvh};
 use fingerwalk_exporters::export::{ExportOptions, Format, Take, make_cycle, write_cycle};
 
@@ -55,8 +55,8 @@ pub fn run(a: Args<'_>) -> anyhow::Result<()> {
         make_cycle(&Take::new(&motion), &options).map_err(|e| named(&e))?
     } else {
         let session = Session::load(a.input)?;
-        let mut model = model_arg::load(a.model)?;
-        let result = synth::synthesize(&mut model, &session, SynthOptions::default())
+        let model = model_arg::load(a.model)?;
+        let result = synth::synthesize(&model, &synth::SynthRequest::new(&session))
             .map_err(|e| named(&e))?;
         let contacts = [0, 1].map(|k| result.inputs.iter().map(|f| f.contact[k]).collect());
         let take = Take::synthesized(&result.raw, &result.cleaned, Some(&contacts));

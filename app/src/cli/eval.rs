@@ -14,7 +14,7 @@ use std::time::Instant;
 use anyhow::{Context as _, bail};
 use fingerwalk_core::metrics::{self, ClipMeasures, Metrics, MotionReport, NoiseParams};
 use fingerwalk_core::mocap_session::session_inputs;
-use fingerwalk_core::synth::{self, SynthOptions};
+use fingerwalk_core::synth::{self, SynthOptions, SynthRequest};
 use fingerwalk_core::{bvh, features, mocap_session};
 
 use super::{dataset, model_arg};
@@ -115,23 +115,34 @@ fn eval_clip(
                         state: layout.states(&mocap, &feats)[..dim].to_vec(),
                         root_delta: feats.root_delta(0),
                     };
-                    synth::synthesize_from(model, &session, options, Some(&first))
+                    synth::synthesize(
+                        model,
+                        &SynthRequest::new(&session)
+                            .options(options)
+                            .start(Some(&first)),
+                    )
                 } else {
                     eprintln!(
                         "eval: {}: its skeleton is not the model's (state of {dim} values, the model's {}): the mocap condition starts from standing",
                         path.display(),
                         model.layout.dim()
                     );
-                    synth::synthesize(model, &session, options)
+                    synth::synthesize(model, &SynthRequest::new(&session).options(options))
                 };
                 (r, None)
             }
-            Condition::Standing => (synth::synthesize(model, &session, options), None),
+            Condition::Standing => (
+                synth::synthesize(model, &SynthRequest::new(&session).options(options)),
+                None,
+            ),
             Condition::Noisy => {
                 let (noisy, applied) =
                     metrics::with_noise(&session, &NoiseParams::finger_like(mocap.name()))
                         .map_err(|e| named(&e))?;
-                (synth::synthesize(model, &noisy, options), Some(applied))
+                (
+                    synth::synthesize(model, &SynthRequest::new(&noisy).options(options)),
+                    Some(applied),
+                )
             }
         };
         let result = result.map_err(|e| named(&e))?;

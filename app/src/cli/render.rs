@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use anyhow::{Context as _, bail};
 use fingerwalk_core::session::Session;
-use fingerwalk_core::synth::{self, SynthOptions};
+use fingerwalk_core::synth;
 use fingerwalk_core::{FileKind, Motion, resample, work_queue};
 use fingerwalk_exporters::export::{
     ExportOptions, Format, FrameRange, Progress, Take, write_frames,
@@ -94,8 +94,8 @@ fn load(input: &Path, model: Option<&Path>) -> anyhow::Result<(Motion, Option<[V
         }
         Some(FileKind::Session) => {
             let session = Session::load(input)?;
-            let mut model = model_arg::load(model)?;
-            let r = synth::synthesize(&mut model, &session, SynthOptions::default())
+            let model = model_arg::load(model)?;
+            let r = synth::synthesize(&model, &synth::SynthRequest::new(&session))
                 .map_err(|e| anyhow::anyhow!("{}: {e}", input.display()))?;
             let contacts = [0, 1].map(|k| r.inputs.iter().map(|f| f.contact[k]).collect());
             Ok((r.cleaned, Some(contacts)))

@@ -18,7 +18,7 @@ use std::time::Instant;
 
 use anyhow::{Context as _, bail};
 use fingerwalk_core::session::{FILE_EXTENSION, Session};
-use fingerwalk_core::synth::{self, Model, SynthOptions, Synthesis};
+use fingerwalk_core::synth::{self, Model, SynthOptions, SynthRequest, Synthesis};
 use fingerwalk_core::work_queue;
 use fingerwalk_exporters::export::{ExportOptions, Format, Take, Written, write_motion};
 
@@ -51,9 +51,9 @@ pub fn run(a: Args<'_>) -> anyhow::Result<()> {
     let format = Format::motion_file_from_path(a.output)?;
     let session = Session::load(a.session)?;
     let load_start = Instant::now();
-    let mut model = model_arg::load(a.model)?;
+    let model = model_arg::load(a.model)?;
     let load_time = load_start.elapsed();
-    let result = synthesize(&mut model, &session, a.session, a.raw)?;
+    let result = synthesize(&model, &session, a.session, a.raw)?;
     let written = write(&result, a.output, format, &a)?;
     let frames = result.raw.frame_count();
     if a.stats {
@@ -72,13 +72,13 @@ pub fn run(a: Args<'_>) -> anyhow::Result<()> {
 
 /// A session's motion; errors name the session file.
 fn synthesize(
-    model: &mut Model,
+    model: &Model,
     session: &Session,
     path: &Path,
     raw: bool,
 ) -> anyhow::Result<Synthesis> {
-    synth::synthesize(model, session, SynthOptions { foot_lock: !raw })
-        .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
+    let request = SynthRequest::new(session).options(SynthOptions { foot_lock: !raw });
+    synth::synthesize(model, &request).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
 }
 
 /// Writes a synthesized take as `--raw` and `--fps` say.
@@ -131,7 +131,7 @@ fn output_for(session: &Path, out_dir: &Path, format: Format) -> PathBuf {
 
 /// One take of a batch: read, synthesize, write. Errors name the session.
 fn synth_one(
-    model: &mut Model,
+    model: &Model,
     session: &Path,
     output: &Path,
     format: Format,
@@ -166,20 +166,14 @@ fn run_batch(a: &Args<'_>) -> anyhow::Result<()> {
         .with_context(|| format!("{}: cannot create the output folder", a.output.display()))?;
     let total = files.len();
     let threads = work_queue::threads_for(total, a.jobs);
-    // Load one model first: a bad --model is one error, not one per thread.
-    let first_model = model_arg::load(a.model)?;
-    let first_model = Mutex::new(Some(first_model));
+    // One model, shared read-only by the threads (each take runs its own
+    // stream): a bad --model is one error, and it loads once.
+    let model = model_arg::load(a.model)?;
     let done = AtomicUsize::new(0);
     let outcomes: Mutex<Vec<Option<Outcome>>> = Mutex::new((0..total).map(|_| None).collect());
     let start = Instant::now();
-    let take_or_load = || {
-        let taken = first_model.lock().ok().and_then(|mut m| m.take());
-        match taken {
-            Some(m) => Ok(m),
-            None => model_arg::load(a.model),
-        }
-    };
-    work_queue::run(total, threads, "synthesis", take_or_load, |model, i| {
+    let shared = || anyhow::Ok(&model);
+    work_queue::run(total, threads, "synthesis", shared, |model, i| {
         let session = &files[i];
         let name = session
             .file_name()
@@ -193,11 +187,8 @@ fn run_batch(a: &Args<'_>) -> anyhow::Result<()> {
         }));
         let result = match result {
             Ok(r) => r.map_err(|e| one_line(&e)),
-            Err(_) => {
-                // The model may be mid-step: start afresh.
-                *model = model_arg::load(a.model)?;
-                Err(format!("{}: synthesis panicked (a bug)", session.display()))
-            }
+            // The model is only read: the next take runs as before.
+            Err(_) => Err(format!("{}: synthesis panicked (a bug)", session.display())),
         };
         let d = done.fetch_add(1, Ordering::Relaxed) + 1;
         match &result {

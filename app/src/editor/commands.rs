@@ -5,6 +5,8 @@
 
 use std::path::PathBuf;
 
+use fingerwalk_core::cycle::{RootMode, Window};
+use fingerwalk_core::session::recorder::PadEvent;
 use fingerwalk_core::session::{ContactId, Edit};
 
 /// What is selected on the timeline.
@@ -14,6 +16,59 @@ pub enum Selection {
     /// A steering key by index (stable during a drag: keys cannot pass
     /// their neighbours).
     SteeringKey(usize),
+}
+
+/// A window the panels can open.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Dialog {
+    Open,
+    SaveAs,
+    Export,
+}
+
+/// The answer to "discard unsaved changes?".
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum UnsavedAnswer {
+    /// Save the take to its file, then go on.
+    SaveFirst,
+    /// Go on without saving.
+    Discard,
+    /// Do nothing.
+    Cancel,
+}
+
+/// The answer to "recover the autosaved take?".
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RecoverAnswer {
+    Recover,
+    Discard,
+}
+
+/// A view setting the toolbar and the pad panel switch.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Toggle {
+    /// Show (and export by default) the raw network output.
+    ShowRaw,
+    /// Re-synthesize when an edit ends.
+    AutoResynthesize,
+    /// One button or pen: presses alternate the feet.
+    AlternateFeet,
+    /// Show the open reference clip instead of the take.
+    ShowReference,
+    /// A take starts when Record is pressed, not at the first touch.
+    KeepLeadIn,
+    /// Play only the loop region, on repeat (the walk-cycle preview).
+    PlayLoop,
+}
+
+/// What the pad's pointers, keys and wheel did in one frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PadInput {
+    /// The UI clock (seconds).
+    pub now: f64,
+    pub events: Vec<PadEvent>,
+    /// Turn asked for (radians, positive turns left).
+    pub steer_rad: f32,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -29,20 +84,40 @@ pub enum Command {
     DeleteSelection,
 
     Seek(f32),
+    /// The playhead to the take's last frame (End).
+    SeekEnd,
     TogglePlay,
     SetLooping(bool),
     StepFrames(i64),
 
     StartRecording,
     StopRecording,
+    /// Pad input: to the recorder while recording, else to the trails.
+    Pad(PadInput),
     Resynthesize,
 
     NewSession,
     /// Open a session (.fwalk.json) or a BVH (as a reference clip).
     Open(PathBuf),
     Save,
+    /// Save to this file; one that exists (and is not the take's own)
+    /// is replaced only after [`Command::ConfirmReplace`].
     SaveAs(PathBuf),
+    /// The answer to "replace the existing file?".
+    ConfirmReplace(bool),
     /// Turn the open reference clip into the session (undoable).
     SessionFromReference,
     Quit,
+
+    Show(Dialog),
+    AnswerUnsaved(UnsavedAnswer),
+    AnswerRecover(RecoverAnswer),
+    Set(Toggle, bool),
+
+    /// The walk cycle's region (None: no loop).
+    SetLoopRegion(Option<Window>),
+    /// Choose the best loop of the take again.
+    SuggestLoopRegion,
+    /// In place or with root motion, for the preview and the export.
+    SetLoopRootMode(RootMode),
 }

@@ -13,7 +13,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc::{Receiver, channel};
 
 use anyhow::Context as _;
-use fingerwalk_core::cycle::{CycleOptions, RootMode, Selection};
+use fingerwalk_core::cycle::{CycleOptions, RootMode, Selection, Window};
 use fingerwalk_core::{Motion, resample};
 use fingerwalk_exporters::export::{
     self, ExportOptions, Format, FrameRange, Progress, Take, fps_text,
@@ -75,6 +75,8 @@ pub struct ExportSource {
     pub cleaned: Arc<Motion>,
     pub contacts: Option<[Vec<bool>; 2]>,
     pub camera: CameraSettings,
+    /// The timeline's loop region: a walk cycle exports exactly it.
+    pub loop_region: Option<Window>,
 }
 
 struct ExportJob {
@@ -155,8 +157,15 @@ pub fn frame_range(s: &ExportSettings, frames: usize) -> FrameRange {
     }
 }
 
-/// The pipeline's options for the settings, for a take of `frames`.
-pub fn export_options(s: &ExportSettings, camera: &CameraSettings, frames: usize) -> ExportOptions {
+/// The pipeline's options for the settings, for a take of `frames`; a
+/// walk cycle is the timeline's loop region when there is one, else the
+/// best loop of the settings' strides.
+pub fn export_options(
+    s: &ExportSettings,
+    camera: &CameraSettings,
+    frames: usize,
+    loop_region: Option<Window>,
+) -> ExportOptions {
     ExportOptions {
         format: s.format,
         fps: (s.fps > 0.0).then_some(s.fps),
@@ -167,8 +176,11 @@ pub fn export_options(s: &ExportSettings, camera: &CameraSettings, frames: usize
         orbit: camera.orbit.then(|| camera.orbit_view()),
         threads: None,
         cycle: (s.cycle && s.format.is_motion_file()).then(|| CycleOptions {
-            strides: s.cycle_strides.max(1),
-            selection: Selection::Best,
+            strides: loop_region.map_or(s.cycle_strides.max(1), |w| w.strides),
+            selection: loop_region.map_or(Selection::Best, |w| Selection::Window {
+                start_frame: w.start_frame,
+                end_frame: w.end_frame,
+            }),
             root_mode: if s.in_place {
                 RootMode::InPlace
             } else {
@@ -189,7 +201,12 @@ pub fn run_export(
         anyhow::bail!("choose a file name to export to");
     }
     let take = Take::synthesized(&source.raw, &source.cleaned, source.contacts.as_ref());
-    let options = export_options(s, &source.camera, source.cleaned.frame_count());
+    let options = export_options(
+        s,
+        &source.camera,
+        source.cleaned.frame_count(),
+        source.loop_region,
+    );
     let out = s.format.output_path(&path);
     let w = export::export(&take, &path, &options, progress)
         .with_context(|| format!("{}: export failed", out.display()))?;
@@ -238,7 +255,7 @@ pub fn export_dialog_ui(
                 .num_columns(2)
                 .show(ui, |ui| {
                     ui.label("Format");
-                    egui::ComboBox::from_id_salt("export-format")
+                    egui::ComboBox::from_id_salt(super::ids::EXPORT_FORMAT_COMBO)
                         .selected_text(settings.format.label())
                         .show_ui(ui, |ui| {
                             for f in Format::ALL {
@@ -282,7 +299,7 @@ pub fn export_dialog_ui(
                         } else {
                             format!("the take's ({} fps)", fps_text(take_fps))
                         };
-                        egui::ComboBox::from_id_salt("export-fps")
+                        egui::ComboBox::from_id_salt(super::ids::EXPORT_FPS_COMBO)
                             .selected_text(current)
                             .show_ui(ui, |ui| {
                                 ui.selectable_value(
@@ -316,16 +333,32 @@ pub fn export_dialog_ui(
                     if settings.format.is_motion_file() {
                         ui.label("Loop");
                         ui.horizontal(|ui| {
-                            ui.checkbox(&mut settings.cycle, "walk cycle of")
-                                .on_hover_text(
-                                    "a seamless loop cut from the take (the stride with the best seam), instead of the frames",
-                                );
-                            ui.add_enabled(
-                                settings.cycle,
-                                egui::DragValue::new(&mut settings.cycle_strides)
-                                    .range(1..=8)
-                                    .suffix(" stride(s)"),
-                            );
+                            match source.as_ref().and_then(|s| s.loop_region) {
+                                Some(w) => {
+                                    ui.checkbox(&mut settings.cycle, "walk cycle of the loop region")
+                                        .on_hover_text(
+                                            "a seamless loop of the timeline's loop region, instead of the frames",
+                                        );
+                                    ui.weak(format!(
+                                        "frames {}-{}, {} stride(s)",
+                                        w.start_frame + 1,
+                                        w.end_frame,
+                                        w.strides
+                                    ));
+                                }
+                                None => {
+                                    ui.checkbox(&mut settings.cycle, "walk cycle of")
+                                        .on_hover_text(
+                                            "a seamless loop cut from the take (the stride with the best seam), instead of the frames",
+                                        );
+                                    ui.add_enabled(
+                                        settings.cycle,
+                                        egui::DragValue::new(&mut settings.cycle_strides)
+                                            .range(1..=8)
+                                            .suffix(" stride(s)"),
+                                    );
+                                }
+                            }
                         });
                         ui.end_row();
                     }
@@ -406,7 +439,7 @@ mod tests {
             ..ExportSettings::default()
         };
         let mut camera = CameraSettings::default();
-        let o = export_options(&s, &camera, 10);
+        let o = export_options(&s, &camera, 10, None);
         assert_eq!(o.format, Format::Png);
         assert_eq!(o.fps, Some(24.0));
         assert!(o.in_place && o.raw);
@@ -425,18 +458,39 @@ mod tests {
             cycle_strides: 2,
             ..s.clone()
         };
-        let c = export_options(&looped, &camera, 10).cycle.expect("a cycle");
+        let c = export_options(&looped, &camera, 10, None)
+            .cycle
+            .expect("a cycle");
         assert_eq!((c.strides, c.root_mode), (2, RootMode::InPlace));
+        assert_eq!(c.selection, Selection::Best);
+        // The timeline's loop region wins over the strides setting.
+        let region = Window {
+            start_frame: 3,
+            end_frame: 40,
+            foot: fingerwalk_core::session::Foot::Right,
+            strides: 1,
+        };
+        let c = export_options(&looped, &camera, 10, Some(region))
+            .cycle
+            .expect("a cycle");
+        assert_eq!(c.strides, 1);
+        assert_eq!(
+            c.selection,
+            Selection::Window {
+                start_frame: 3,
+                end_frame: 40
+            }
+        );
         let png = ExportSettings {
             format: Format::Png,
             ..looped.clone()
         };
-        assert_eq!(export_options(&png, &camera, 10).cycle, None);
+        assert_eq!(export_options(&png, &camera, 10, None).cycle, None);
         camera.orbit = true;
-        let o = export_options(&s, &camera, 10);
+        let o = export_options(&s, &camera, 10, None);
         assert_eq!(o.orbit, Some(camera.orbit_view()));
         let take_rate = ExportSettings::default();
-        assert_eq!(export_options(&take_rate, &camera, 10).fps, None);
+        assert_eq!(export_options(&take_rate, &camera, 10, None).fps, None);
     }
 
     #[test]
@@ -448,15 +502,19 @@ mod tests {
                 duration_secs: 4.0,
                 ..fingerwalk_core::generator::GeneratorParams::walk()
             });
-        let mut model = fingerwalk_core::synth::Model::builtin().expect("model");
-        let r = fingerwalk_core::synth::synthesize(&mut model, &session, Default::default())
-            .expect("synth");
+        let model = fingerwalk_core::synth::Model::builtin().expect("model");
+        let r = fingerwalk_core::synth::synthesize(
+            &model,
+            &fingerwalk_core::synth::SynthRequest::new(&session),
+        )
+        .expect("synth");
         let contacts = [0, 1].map(|k| r.inputs.iter().map(|f| f.contact[k]).collect());
         let source = ExportSource {
             raw: Arc::new(r.raw.clone()),
             cleaned: Arc::new(r.cleaned.clone()),
             contacts: Some(contacts),
             camera: CameraSettings::default(),
+            loop_region: None,
         };
         let s = ExportSettings {
             format: Format::Bvh,
@@ -495,15 +553,19 @@ mod tests {
                 duration_secs: 2.0,
                 ..fingerwalk_core::generator::GeneratorParams::walk()
             });
-        let mut model = fingerwalk_core::synth::Model::builtin().expect("model");
-        let r = fingerwalk_core::synth::synthesize(&mut model, &session, Default::default())
-            .expect("synth");
+        let model = fingerwalk_core::synth::Model::builtin().expect("model");
+        let r = fingerwalk_core::synth::synthesize(
+            &model,
+            &fingerwalk_core::synth::SynthRequest::new(&session),
+        )
+        .expect("synth");
         let frames = r.cleaned.frame_count();
         let source = ExportSource {
             raw: Arc::new(r.raw.clone()),
             cleaned: Arc::new(r.cleaned.clone()),
             contacts: None,
             camera: CameraSettings::default(),
+            loop_region: None,
         };
         let mut s = ExportSettings {
             format: Format::Bvh,

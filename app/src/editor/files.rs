@@ -50,6 +50,59 @@ pub fn push_recent(recent: &mut Vec<PathBuf>, path: &Path) {
     recent.truncate(MAX_RECENT);
 }
 
+/// The folder new takes are saved in when they have none: `~/fingerwalk`
+/// (made when needed), or the current folder without a home.
+pub fn takes_dir() -> PathBuf {
+    match std::env::var_os("HOME").filter(|h| !h.is_empty()) {
+        Some(home) => {
+            let dir = PathBuf::from(home).join("fingerwalk");
+            // The dialog lists it; a failure shows there.
+            let _ = std::fs::create_dir_all(&dir);
+            dir
+        }
+        None => std::env::current_dir().unwrap_or_else(|_| PathBuf::from(".")),
+    }
+}
+
+/// Where Save As starts: the take's own folder (or [`takes_dir`] for a
+/// take that has no file yet) and a name that no file there has, from the
+/// take's name, so that saving never replaces a file by accident.
+pub fn save_as_start(current: Option<&Path>, take_name: &str) -> PathBuf {
+    let dir = current
+        .and_then(Path::parent)
+        .filter(|d| !d.as_os_str().is_empty())
+        .map_or_else(takes_dir, Path::to_path_buf);
+    let stem: String = take_name
+        .chars()
+        .map(|c| {
+            if c.is_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '-'
+            }
+        })
+        .collect();
+    let stem = if stem.trim_matches('-').is_empty() {
+        "take".to_owned()
+    } else {
+        stem
+    };
+    unused_name(&dir, &stem)
+}
+
+/// `dir/stem.fwalk.json`, or `stem-2`, `stem-3`, ... when that exists.
+fn unused_name(dir: &Path, stem: &str) -> PathBuf {
+    let ext = fingerwalk_core::session::FILE_EXTENSION;
+    let first = dir.join(format!("{stem}{ext}"));
+    if !first.exists() {
+        return first;
+    }
+    (2..)
+        .map(|n| dir.join(format!("{stem}-{n}{ext}")))
+        .find(|p| !p.exists())
+        .unwrap_or(first)
+}
+
 /// What a file dialog is for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum DialogPurpose {
@@ -141,7 +194,7 @@ pub fn file_dialog_ui(ctx: &egui::Context, dlg: &mut FileDialog) -> DialogOutcom
         DialogPurpose::SaveAs => "Save the session as",
     };
     let mut outcome = DialogOutcome::Open;
-    let modal = egui::Modal::new(egui::Id::unique("file-dialog")).show(ctx, |ui| {
+    let modal = egui::Modal::new(super::ids::file_dialog()).show(ctx, |ui| {
         ui.set_width(520.0);
         ui.heading(title);
         ui.horizontal(|ui| {
@@ -226,6 +279,31 @@ mod tests {
         assert_eq!(r.len(), MAX_RECENT);
         assert_eq!(r[0], PathBuf::from("/nonexistent/14.fwalk.json"));
         assert_eq!(r[1], PathBuf::from("/nonexistent/13.fwalk.json"));
+    }
+
+    #[test]
+    fn save_as_never_offers_an_existing_file() {
+        let dir = std::env::temp_dir().join(format!("fw-save-as-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("dir");
+        let current = dir.join("walk.fwalk.json");
+        let first = save_as_start(Some(&current), "take-3");
+        assert_eq!(first, dir.join("take-3.fwalk.json"));
+        std::fs::write(&first, "{}").expect("write");
+        std::fs::write(dir.join("take-3-2.fwalk.json"), "{}").expect("write");
+        assert_eq!(
+            save_as_start(Some(&current), "take-3"),
+            dir.join("take-3-3.fwalk.json")
+        );
+        // Odd names become safe file names.
+        assert_eq!(
+            save_as_start(Some(&current), "a/b c"),
+            dir.join("a-b-c.fwalk.json")
+        );
+        assert_eq!(
+            save_as_start(Some(&current), ""),
+            dir.join("take.fwalk.json")
+        );
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]

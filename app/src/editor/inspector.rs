@@ -128,7 +128,7 @@ pub fn inspector_ui(
                     }
                     ui.label("to the next key");
                     let mut interp = k.interpolation;
-                    egui::ComboBox::from_id_salt("inspector-interp")
+                    egui::ComboBox::from_id_salt(super::ids::INTERPOLATION_COMBO)
                         .selected_text(match interp {
                             Interpolation::Linear => "linear",
                             Interpolation::Smooth => "smooth",

@@ -7,13 +7,19 @@
 //! [`app::EditorApp::apply`] is the one place that changes anything.
 
 pub mod app;
+mod apply;
 pub mod commands;
 pub mod document;
 pub mod export_dialog;
 pub mod files;
+pub mod ids;
 pub mod inspector;
+pub mod loop_region;
+pub mod looping;
 pub mod pad;
+pub mod panels;
 pub mod playback;
+mod recording;
 mod smoke;
 pub mod stats;
 pub mod synth_worker;
@@ -78,7 +84,6 @@ fn launch_native(
         model,
         recovery_path: files::recovery_path(),
         stats,
-        smoke_screenshot: smoke,
     };
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
@@ -89,12 +94,41 @@ fn launch_native(
             .with_drag_and_drop(true),
         ..Default::default()
     };
+    let Some(screenshot) = smoke else {
+        return eframe::run_native(
+            "fingerwalk",
+            options,
+            Box::new(move |cc| Ok(Box::new(EditorApp::new(cc, launch)))),
+        )
+        .map_err(|e| anyhow::anyhow!("the editor window failed: {e}"));
+    };
+    let outcome = std::sync::Arc::new(std::sync::Mutex::new(None));
+    let slot = outcome.clone();
     eframe::run_native(
         "fingerwalk",
         options,
-        Box::new(move |cc| Ok(Box::new(EditorApp::new(cc, launch)))),
+        Box::new(move |cc| {
+            let (app, run_outcome) = smoke::SmokeApp::new(EditorApp::new(cc, launch), screenshot);
+            if let Ok(mut s) = slot.lock() {
+                *s = Some(run_outcome);
+            }
+            Ok(Box::new(app))
+        }),
     )
-    .map_err(|e| anyhow::anyhow!("the editor window failed: {e}"))
+    .map_err(|e| anyhow::anyhow!("the editor window failed: {e}"))?;
+    let result = outcome
+        .lock()
+        .ok()
+        .and_then(|mut o| o.take())
+        .and_then(|run| run.lock().ok().and_then(|mut r| r.take()));
+    match result {
+        Some(Ok(summary)) => {
+            eprintln!("{summary}");
+            Ok(())
+        }
+        Some(Err(e)) => anyhow::bail!("editor smoke: {e}"),
+        None => anyhow::bail!("editor smoke: the window closed before the run finished"),
+    }
 }
 
 #[cfg(test)]

@@ -31,7 +31,10 @@ const STRIP_FRACTION: f32 = 0.16;
 /// How long a trail point stays visible.
 const TRAIL_SECS: f64 = 1.5;
 /// Keyboard steering rate.
-const KEY_STEER_RAD_PER_SEC: f32 = std::f32::consts::FRAC_PI_2;
+const KEY_STEER_RAD_PER_SEC: f32 = 0.7;
+/// Seconds a steering key is held before it turns at the full rate: a tap
+/// nudges, a hold turns (a 2 s hold turns about 70 degrees).
+const KEY_STEER_RAMP_SECS: f32 = 0.6;
 /// Wheel steering: radians per point of scroll.
 const WHEEL_STEER_RAD_PER_PT: f32 = 0.004;
 /// Finger ids of the mouse buttons (touch ids are offset past them).
@@ -106,6 +109,10 @@ pub struct PadView<'a> {
     pub feet_down_ground_m: [Option<Vec2>; 2],
     pub pad_to_ground_scale: f32,
     pub recording: bool,
+    /// Recording, but the take starts at the first touch, still to come.
+    pub waiting_for_touch: bool,
+    /// The window has keyboard focus (the keys steer only then).
+    pub has_focus: bool,
     pub yaw_rad: f32,
     pub alternate_feet: bool,
     /// The contact selected on the timeline, drawn and draggable when not
@@ -135,6 +142,8 @@ pub struct PadPanel {
     alternate_left_next: bool,
     last_touch_time: Option<f64>,
     footprint_drag: Option<ContactId>,
+    /// How long the steering key has been held (seconds), and which way.
+    key_held: Option<(f32, f32)>,
     /// Last frame's geometry (the smoke test replays touches onto it).
     pub geometry: Option<PadGeometry>,
 }
@@ -291,7 +300,16 @@ pub fn pad_ui(ui: &mut egui::Ui, pad: &mut PadPanel, view: &PadView<'_>) -> PadO
             )
         });
         let dir = f32::from(u8::from(left)) - f32::from(u8::from(right));
-        out.steer_rad += dir * KEY_STEER_RAD_PER_SEC * dt;
+        pad.key_held = match pad.key_held {
+            _ if dir == 0.0 => None,
+            Some((held, d)) if d == dir => Some((held + dt, dir)),
+            _ => Some((0.0, dir)),
+        };
+        if let Some((held, dir)) = pad.key_held {
+            out.steer_rad += dir * key_turn(held, dt);
+        }
+    } else {
+        pad.key_held = None;
     }
     if response.hovered() && scroll.y != 0.0 {
         out.steer_rad += scroll.y * WHEEL_STEER_RAD_PER_PT;
@@ -300,6 +318,21 @@ pub fn pad_ui(ui: &mut egui::Ui, pad: &mut PadPanel, view: &PadView<'_>) -> PadO
     update_trails(pad, view, scale);
     draw_pad(ui, pad, view, &geo, scale);
     out
+}
+
+/// The turn (radians) a steering key held for `held_secs` adds over the
+/// next `dt_secs`: the rate rises smoothly from zero to
+/// [`KEY_STEER_RAD_PER_SEC`] over [`KEY_STEER_RAMP_SECS`], so that how long
+/// the user steers sets how much the character turns.
+pub fn key_turn(held_secs: f32, dt_secs: f32) -> f32 {
+    // The integral of the smoothstep ramp from held to held + dt.
+    let ramp_integral = |t: f32| {
+        let u = (t / KEY_STEER_RAMP_SECS).clamp(0.0, 1.0);
+        // Integral of 3u^2 - 2u^3 over u, scaled by the ramp length, plus
+        // the full rate after the ramp.
+        KEY_STEER_RAMP_SECS * (u.powi(3) - 0.5 * u.powi(4)) + (t - KEY_STEER_RAMP_SECS).max(0.0)
+    };
+    KEY_STEER_RAD_PER_SEC * (ramp_integral(held_secs + dt_secs) - ramp_integral(held_secs))
 }
 
 fn update_trails(pad: &mut PadPanel, view: &PadView<'_>, scale: f32) {
@@ -377,6 +410,30 @@ fn draw_pad(ui: &egui::Ui, pad: &PadPanel, view: &PadView<'_>, geo: &PadGeometry
         Stroke::new(3.0, Color32::from_rgb(90, 150, 255)),
     );
 
+    // What the pad needs from the user.
+    let notice = if view.waiting_for_touch {
+        Some((
+            "recording: the take starts at the first touch",
+            Color32::from_rgb(255, 200, 60),
+        ))
+    } else if !view.has_focus {
+        Some((
+            "the window has no keyboard focus: click it to steer with the keys",
+            Color32::from_rgb(240, 150, 90),
+        ))
+    } else {
+        None
+    };
+    if let Some((text, col)) = notice {
+        painter.text(
+            rect.center_top() + EVec2::new(0.0, 8.0),
+            egui::Align2::CENTER_TOP,
+            text,
+            egui::FontId::proportional(12.0),
+            col,
+        );
+    }
+
     // The selected contact's foot path (draggable).
     if let Some((foot, contact)) = view.selected.filter(|_| !view.recording) {
         let pts: Vec<Pos2> = contact
@@ -431,6 +488,25 @@ fn draw_pad(ui: &egui::Ui, pad: &PadPanel, view: &PadView<'_>, geo: &PadGeometry
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_held_key_turns_by_how_long_it_is_held() {
+        // Frame by frame at 60 fps, as the pad adds it up.
+        let turn = |secs: f32| {
+            let dt = 1.0 / 60.0;
+            (0..(secs / dt).round() as usize)
+                .map(|i| key_turn(i as f32 * dt, dt))
+                .sum::<f32>()
+                .to_degrees()
+        };
+        let tap = turn(0.1);
+        let two = turn(2.0);
+        assert!(tap < 1.0, "a tap nudges: {tap} degrees");
+        assert!((55.0..90.0).contains(&two), "a 2 s hold: {two} degrees");
+        // After the ramp the rate is the limit.
+        let rate = key_turn(5.0, 1.0);
+        assert!((rate - KEY_STEER_RAD_PER_SEC).abs() < 1e-5);
+    }
 
     #[test]
     fn pad_and_screen_round_trip() {

@@ -69,6 +69,27 @@ impl Playback {
         self.playing = !self.playing;
     }
 
+    /// Advances by `dt_secs` inside a loop region `start_secs..end_secs`
+    /// (the walk-cycle preview): the playhead is first brought into the
+    /// region, and wraps from its end to its start however `looping` is
+    /// set. Returns how many times it wrapped (the repeats played).
+    pub fn update_in_region(&mut self, dt_secs: f32, start_secs: f32, end_secs: f32) -> usize {
+        let len = end_secs - start_secs;
+        if !(len.is_finite() && len > 0.0) {
+            return 0;
+        }
+        if !(start_secs..end_secs).contains(&self.time_secs) {
+            self.time_secs = start_secs;
+        }
+        if !self.playing || !dt_secs.is_finite() || dt_secs <= 0.0 {
+            return 0;
+        }
+        let into = self.time_secs - start_secs + dt_secs;
+        let wraps = (into / len).floor().max(0.0) as usize;
+        self.time_secs = start_secs + into.rem_euclid(len);
+        wraps
+    }
+
     /// The frame shown: the nearest frame to the playhead.
     pub fn frame(&self, fps: f32) -> usize {
         (self.time_secs * fps).round().max(0.0) as usize
@@ -124,6 +145,23 @@ mod tests {
         assert_eq!(p.time_secs, 0.0);
         p.seek(7.0, 1.0);
         assert_eq!(p.time_secs, 1.0);
+    }
+
+    #[test]
+    fn a_region_repeats_and_counts_its_wraps() {
+        let mut p = Playback {
+            time_secs: 0.0,
+            playing: true,
+            looping: false,
+        };
+        // Outside the region: it starts at the region's start.
+        assert_eq!(p.update_in_region(0.25, 2.0, 3.0), 0);
+        assert!((p.time_secs - 2.25).abs() < 1e-5);
+        assert_eq!(p.update_in_region(1.0, 2.0, 3.0), 1);
+        assert!((p.time_secs - 2.25).abs() < 1e-5);
+        assert_eq!(p.update_in_region(2.8, 2.0, 3.0), 3);
+        assert!((2.0..3.0).contains(&p.time_secs));
+        assert_eq!(p.update_in_region(1.0, 2.0, 2.0), 0, "an empty region");
     }
 
     #[test]

@@ -1,8 +1,12 @@
-//! The smoke run (`FINGERWALK_SMOKE_SCREENSHOT=out.png`): the real window
-//! replays a scripted finger-walk as egui touch events on the pad (two
-//! feet and a steering finger, from the procedural walk), records it,
-//! waits for the synthesis, takes a screenshot through eframe, saves it
-//! and quits. A CI script then checks that the picture is not blank.
+//! The smoke run (`FINGERWALK_SMOKE_SCREENSHOT=out.png`): a wrapper
+//! around the editor ([`SmokeApp`], an `eframe::App` of its own) replays a
+//! scripted finger-walk as egui touch events on the pad (two feet and a
+//! steering finger, from the procedural walk, after a pause), records it,
+//! checks that the take starts at the first touch, waits for the
+//! synthesis, takes a screenshot through eframe, saves it and closes the
+//! window; the outcome is returned from `run_native`, never by exiting
+//! inside a UI callback. A CI script then checks that the picture is not
+//! blank.
 
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
@@ -18,6 +22,13 @@ use super::commands::Command;
 const TIMEOUT_SECS: f64 = 300.0;
 /// Length of the replayed walk.
 const WALK_SECS: f32 = 4.0;
+/// Stop is pressed this long after the last touch.
+const STOP_AFTER_SECS: f32 = 0.3;
+/// Seconds between Record and the first touch: not part of the take.
+const LEAD_IN_SECS: f32 = 1.0;
+/// How far the take's length may be from the walk's (frames of slack at
+/// each end, the UI's frame interval).
+const TAKE_LENGTH_TOLERANCE_SECS: f32 = 0.35;
 
 #[derive(Clone, Copy, Debug)]
 struct ScriptedTouch {
@@ -39,7 +50,7 @@ enum Phase {
     WaitShot,
 }
 
-pub struct SmokeRun {
+struct SmokeRun {
     path: PathBuf,
     phase: Phase,
     script: Vec<ScriptedTouch>,
@@ -50,7 +61,7 @@ pub struct SmokeRun {
 }
 
 impl SmokeRun {
-    pub fn new(path: PathBuf) -> Self {
+    fn new(path: PathBuf) -> Self {
         Self {
             path,
             phase: Phase::WaitModel,
@@ -85,7 +96,7 @@ fn script() -> Vec<ScriptedTouch> {
                     egui::TouchPhase::Move
                 };
                 out.push(ScriptedTouch {
-                    time_secs: s.time_secs,
+                    time_secs: LEAD_IN_SECS + s.time_secs,
                     id,
                     phase,
                     pad_m: s.pad_position / PAD_TO_GROUND_SCALE,
@@ -94,7 +105,7 @@ fn script() -> Vec<ScriptedTouch> {
             }
             if n == 1 {
                 out.push(ScriptedTouch {
-                    time_secs: c.end_secs,
+                    time_secs: LEAD_IN_SECS + c.end_secs,
                     id,
                     phase: egui::TouchPhase::End,
                     pad_m: c.samples[0].pad_position / PAD_TO_GROUND_SCALE,
@@ -105,7 +116,7 @@ fn script() -> Vec<ScriptedTouch> {
     }
     // Steering: slide 2 cm left between 1 s and 3 s.
     for i in 0..=20 {
-        let t = 1.0 + i as f32 * 0.1;
+        let t = LEAD_IN_SECS + 1.0 + i as f32 * 0.1;
         out.push(ScriptedTouch {
             time_secs: t,
             id: 1,
@@ -122,14 +133,76 @@ fn script() -> Vec<ScriptedTouch> {
     out
 }
 
-/// Called from `raw_input_hook`: adds the touches that are due.
-pub fn inject(app: &mut EditorApp, _ctx: &egui::Context, raw: &mut egui::RawInput) {
-    let geometry = app.rt.pad.geometry;
-    let Some(run) = &mut app.rt.smoke else {
-        return;
-    };
+/// Where a smoke run leaves its outcome: a summary line, or why it failed.
+pub type Outcome = Arc<Mutex<Option<Result<String, String>>>>;
+
+/// The editor with a smoke run driving it.
+pub struct SmokeApp {
+    app: EditorApp,
+    run: SmokeRun,
+    outcome: Outcome,
+}
+
+impl SmokeApp {
+    /// The app (which never asks questions in a smoke run) and the slot
+    /// the outcome is written to when the window closes.
+    pub fn new(app: EditorApp, screenshot: PathBuf) -> (Self, Outcome) {
+        let outcome = Arc::new(Mutex::new(None));
+        let app = Self {
+            app: app.without_recovery(),
+            run: SmokeRun::new(screenshot),
+            outcome: outcome.clone(),
+        };
+        (app, outcome)
+    }
+
+    fn finish(&mut self, ctx: &egui::Context, result: Result<String, String>) {
+        if let Ok(mut o) = self.outcome.lock() {
+            *o = Some(result);
+        }
+        self.app.allow_close_without_prompt();
+        ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+    }
+}
+
+impl eframe::App for SmokeApp {
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        let ctx = ui.ctx().clone();
+        self.app.ui(ui, frame);
+        let done = self.outcome.lock().is_ok_and(|o| o.is_some());
+        if done {
+            return;
+        }
+        ctx.request_repaint();
+        match drive(&mut self.app, &mut self.run, &ctx) {
+            Step::Continue => {}
+            Step::Done(r) => self.finish(&ctx, r),
+        }
+    }
+
+    fn raw_input_hook(&mut self, _ctx: &egui::Context, raw_input: &mut egui::RawInput) {
+        inject(&self.app, &mut self.run, raw_input);
+    }
+
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        self.app.save(storage);
+    }
+
+    fn on_exit(&mut self, gl: Option<&eframe::glow::Context>) {
+        self.app.on_exit(gl);
+    }
+}
+
+/// What a frame of the run decided.
+enum Step {
+    Continue,
+    Done(Result<String, String>),
+}
+
+/// Adds the touches that are due.
+fn inject(app: &EditorApp, run: &mut SmokeRun, raw: &mut egui::RawInput) {
     let (Phase::Replay, Some(start), Some(now), Some(geo)) =
-        (run.phase, run.replay_start, raw.time, geometry)
+        (run.phase, run.replay_start, raw.time, app.rt.pad.geometry)
     else {
         return;
     };
@@ -153,24 +226,42 @@ pub fn inject(app: &mut EditorApp, _ctx: &egui::Context, raw: &mut egui::RawInpu
     }
 }
 
-/// Called after every frame: moves the run along.
-pub fn drive(app: &mut EditorApp, ctx: &egui::Context) {
+/// The take was recorded from the first touch: it is as long as the walk
+/// (not the walk and the pause before it), and its first contact is at
+/// its start.
+fn check_take(app: &EditorApp, run: &SmokeRun) -> Result<(), String> {
+    let session = app.session();
+    let first_touch = run.script.first().map_or(0.0, |t| t.time_secs);
+    let last_touch = run.script.last().map_or(0.0, |t| t.time_secs);
+    // Stop comes STOP_AFTER_SECS after the last touch.
+    let want = last_touch - first_touch + STOP_AFTER_SECS;
+    let got = session.duration_secs();
+    if (got - want).abs() > TAKE_LENGTH_TOLERANCE_SECS {
+        return Err(format!(
+            "the take is {got:.2} s long, the walk {want:.2} s: the {LEAD_IN_SECS} s pause before the first touch should not be in it"
+        ));
+    }
+    let first_contact = Foot::BOTH
+        .iter()
+        .filter_map(|&f| session.contacts(f).first().map(|c| c.start_secs))
+        .fold(f32::INFINITY, f32::min);
+    if first_contact > TAKE_LENGTH_TOLERANCE_SECS {
+        return Err(format!(
+            "the take's first contact is at {first_contact:.2} s: the take should start at the first touch"
+        ));
+    }
+    Ok(())
+}
+
+/// Moves the run along after a frame.
+fn drive(app: &mut EditorApp, run: &mut SmokeRun, ctx: &egui::Context) -> Step {
     let now = ctx.input(|i| i.time);
-    let synthesis_current = app.synthesis_is_current();
-    let viewport_ready = app.rt.viewport.is_up_to_date();
-    let duration = app.session().duration_secs();
-    let mut finished = false;
-    let Some(run) = &mut app.rt.smoke else {
-        return;
-    };
     let started = *run.started.get_or_insert(now);
     if now - started > TIMEOUT_SECS {
-        eprintln!("editor smoke: timed out in phase {:?}", run.phase);
-        std::process::exit(2);
+        return Step::Done(Err(format!("timed out in phase {:?}", run.phase)));
     }
     if let Some(e) = &app.rt.model_error {
-        eprintln!("editor smoke: the model did not load: {e}");
-        std::process::exit(2);
+        return Step::Done(Err(format!("the model did not load: {e}")));
     }
     match run.phase {
         Phase::WaitModel => {
@@ -181,7 +272,7 @@ pub fn drive(app: &mut EditorApp, ctx: &egui::Context) {
             }
         }
         Phase::Replay => {
-            let end = run.script.last().map_or(0.0, |t| t.time_secs) + 0.3;
+            let end = run.script.last().map_or(0.0, |t| t.time_secs) + STOP_AFTER_SECS;
             let elapsed = run.replay_start.map_or(0.0, |s| (now - s) as f32);
             if run.next >= run.script.len() && elapsed > end {
                 run.phase = Phase::WaitSynth;
@@ -190,15 +281,18 @@ pub fn drive(app: &mut EditorApp, ctx: &egui::Context) {
         }
         Phase::WaitSynth => {
             if let Some(e) = &app.rt.synth_error {
-                eprintln!("editor smoke: synthesis failed: {e}");
-                std::process::exit(2);
+                return Step::Done(Err(format!("synthesis failed: {e}")));
             }
-            if synthesis_current {
+            if app.synthesis_is_current() {
+                if let Err(e) = check_take(app, run) {
+                    return Step::Done(Err(e));
+                }
                 run.phase = Phase::Settle(10);
+                let duration = app.session().duration_secs();
                 app.rt.queued.push(Command::Seek(duration * 0.5));
             }
         }
-        Phase::Settle(0) if viewport_ready => run.phase = Phase::Shoot,
+        Phase::Settle(0) if app.rt.viewport.is_up_to_date() => run.phase = Phase::Shoot,
         Phase::Settle(0) => {}
         Phase::Settle(n) => run.phase = Phase::Settle(n - 1),
         Phase::Shoot => {
@@ -221,37 +315,33 @@ pub fn drive(app: &mut EditorApp, ctx: &egui::Context) {
         Phase::WaitShot => {
             let done = run.shot.lock().ok().and_then(|s| s.clone());
             match done {
-                Some(Ok(())) => {
-                    let s = &app.rt.stats;
-                    let session = app.rt.doc.session();
-                    eprintln!(
-                        "editor smoke: recorded {:.2} s, {} left and {} right contacts, {} steering keys; \
-                         ui time per frame over the run: {}; frame cpu (ui + paint): {}; frame interval: {}{}; screenshot {}",
-                        session.duration_secs(),
-                        session.contacts(Foot::Left).len(),
-                        session.contacts(Foot::Right).len(),
-                        session.steering().keys().len(),
-                        super::stats::summary(&s.all_ms),
-                        super::stats::summary(&s.all_cpu_ms),
-                        super::stats::summary(&s.all_interval_ms),
-                        s.live_step_ms
-                            .map(|(m, x)| format!(", live synth step mean {m:.2} ms max {x:.2} ms"))
-                            .unwrap_or_default(),
-                        run.path.display()
-                    );
-                    finished = true;
-                }
+                Some(Ok(())) => return Step::Done(Ok(summary(app, run))),
                 Some(Err(e)) => {
-                    eprintln!("editor smoke: cannot save the screenshot: {e}");
-                    std::process::exit(2);
+                    return Step::Done(Err(format!("cannot save the screenshot: {e}")));
                 }
                 None => {}
             }
         }
     }
-    if finished {
-        app.rt.smoke = None;
-        app.allow_close_without_prompt();
-        ctx.send_viewport_cmd(egui::ViewportCommand::Close);
-    }
+    Step::Continue
+}
+
+fn summary(app: &EditorApp, run: &SmokeRun) -> String {
+    let s = &app.rt.stats;
+    let session = app.session();
+    format!(
+        "editor smoke: recorded {:.2} s from the first touch (after a {LEAD_IN_SECS} s pause), {} left and {} right contacts, {} steering keys; \
+         ui time per frame over the run: {}; frame cpu (ui + paint): {}; frame interval: {}{}; screenshot {}",
+        session.duration_secs(),
+        session.contacts(Foot::Left).len(),
+        session.contacts(Foot::Right).len(),
+        session.steering().keys().len(),
+        super::stats::summary(&s.all_ms),
+        super::stats::summary(&s.all_cpu_ms),
+        super::stats::summary(&s.all_interval_ms),
+        s.live_step_ms
+            .map(|(m, x)| format!(", live synth step mean {m:.2} ms max {x:.2} ms"))
+            .unwrap_or_default(),
+        run.path.display()
+    )
 }

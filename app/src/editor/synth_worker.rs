@@ -13,7 +13,7 @@ use fingerwalk_core::features::InputFrame;
 use fingerwalk_core::rig::Rig;
 use fingerwalk_core::session::Session;
 use fingerwalk_core::session::pauses::LivePauses;
-use fingerwalk_core::synth::{self, Model, Stream, SynthError, SynthOptions};
+use fingerwalk_core::synth::{self, Model, Stream, SynthError, SynthRequest};
 use fingerwalk_core::{Motion, Quat, Skeleton, Vec3};
 
 /// What the UI needs to know about the loaded model.
@@ -169,7 +169,7 @@ impl SynthWorker {
     }
 }
 
-fn worker_loop(mut model: Model, jobs: &Receiver<Job>, latest: &AtomicU64, send: &dyn Fn(Reply)) {
+fn worker_loop(model: Model, jobs: &Receiver<Job>, latest: &AtomicU64, send: &dyn Fn(Reply)) {
     let mut pending: Option<Job> = None;
     loop {
         let job = match pending.take() {
@@ -184,12 +184,12 @@ fn worker_loop(mut model: Model, jobs: &Receiver<Job>, latest: &AtomicU64, send:
                 if latest.load(Ordering::SeqCst) != revision {
                     continue;
                 }
-                if let Some(result) = whole_take(&mut model, &session, revision, latest, send) {
+                if let Some(result) = whole_take(&model, &session, revision, latest, send) {
                     send(Reply::Done { revision, result });
                 }
             }
             Job::LiveStart { style, yaw } => {
-                pending = live(&mut model, style, yaw, jobs, send);
+                pending = live(&model, style, yaw, jobs, send);
             }
             Job::LiveStep { .. } | Job::LiveStop => {}
         }
@@ -199,14 +199,20 @@ fn worker_loop(mut model: Model, jobs: &Receiver<Job>, latest: &AtomicU64, send:
 /// Runs the live stream until [`Job::LiveStop`]; a whole-take request that
 /// arrives meanwhile is handed back to run afterwards.
 fn live(
-    model: &mut Model,
+    model: &Model,
     style: usize,
     yaw: f32,
     jobs: &Receiver<Job>,
     send: &dyn Fn(Reply),
 ) -> Option<Job> {
     let fps = model.meta.fps;
-    let mut stream = Stream::new(model, style, yaw);
+    let mut stream = match Stream::new(model, style, yaw) {
+        Ok(s) => s,
+        Err(e) => {
+            send(Reply::LiveFailed(e.to_string()));
+            return None;
+        }
+    };
     let mut pauses = LivePauses::default();
     let mut deferred = None;
     let (mut t, mut r) = (Vec::new(), Vec::new());
@@ -253,17 +259,17 @@ fn live(
     }
 }
 
-/// The whole take through [`synth::synthesize_with_progress`], reporting
+/// The whole take through [`synth::synthesize`], reporting
 /// progress and giving up (None) when a newer request superseded this one.
 fn whole_take(
-    model: &mut Model,
+    model: &Model,
     session: &Session,
     revision: u64,
     latest: &AtomicU64,
     send: &dyn Fn(Reply),
 ) -> Option<Result<TakeMotion, String>> {
     let start = Instant::now();
-    let mut progress = |done: usize, total: usize| {
+    let progress = |done: usize, total: usize| {
         if done.is_multiple_of(32) {
             if latest.load(Ordering::SeqCst) != revision {
                 return false;
@@ -276,13 +282,7 @@ fn whole_take(
         }
         true
     };
-    match synth::synthesize_with_progress(
-        model,
-        session,
-        SynthOptions::default(),
-        None,
-        &mut progress,
-    ) {
+    match synth::synthesize(model, &SynthRequest::new(session).progress(&progress)) {
         Ok(r) => {
             let contacts =
                 [0, 1].map(|k| r.inputs.iter().map(|f| f.contact[k]).collect::<Vec<bool>>());

@@ -212,6 +212,9 @@ pub struct ViewContent<'a> {
     pub scene: &'a Arc<Scene>,
     pub motion: &'a Arc<Motion>,
     pub frame: usize,
+    /// A line drawn over the view's top left (the loop preview's repeat
+    /// and seam).
+    pub caption: Option<String>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -321,11 +324,12 @@ pub fn viewport_ui(
     vp: &mut Viewport,
     camera: &mut CameraSettings,
     content: Option<ViewContent<'_>>,
+    empty_message: &str,
     interacting: bool,
 ) {
     ui.horizontal(|ui| {
         ui.label("Camera");
-        egui::ComboBox::from_id_salt("viewport-camera")
+        egui::ComboBox::from_id_salt(super::ids::CAMERA_COMBO)
             .selected_text(if camera.orbit {
                 "orbit"
             } else {
@@ -407,7 +411,7 @@ pub fn viewport_ui(
         painter.text(
             rect.center(),
             egui::Align2::CENTER_CENTER,
-            "no motion yet: record a take, or wait for synthesis",
+            empty_message,
             egui::FontId::proportional(15.0),
             Color32::from_gray(220),
         );
@@ -451,6 +455,15 @@ pub fn viewport_ui(
             rect,
             egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)),
             Color32::WHITE,
+        );
+    }
+    if let Some(c) = &content.caption {
+        painter.text(
+            rect.left_top() + EVec2::new(8.0, 8.0),
+            egui::Align2::LEFT_TOP,
+            c,
+            egui::FontId::proportional(14.0),
+            Color32::from_rgb(255, 220, 120),
         );
     }
     if let Some(e) = &vp.error {

@@ -5,6 +5,8 @@
 #![allow(dead_code)] // each test file uses its own subset
 #![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
 
+pub mod editor;
+
 use std::path::Path;
 use std::process::{Command, Output};
 

@@ -227,6 +227,23 @@ pub fn eligible(
                 .copied()
                 .collect()
         }
+        Selection::Window {
+            start_frame,
+            end_frame,
+        } => {
+            let exact: Vec<Candidate> = candidates
+                .iter()
+                .filter(|c| c.window.start_frame == start_frame && c.window.end_frame == end_frame)
+                .copied()
+                .collect();
+            if exact.is_empty() {
+                return Err(CycleError::NotAWindow {
+                    start_frame,
+                    end_frame,
+                });
+            }
+            exact
+        }
     };
     if out.is_empty() {
         let (first, last) = candidates.iter().fold((usize::MAX, 0), |(a, b), c| {
@@ -238,7 +255,7 @@ pub fn eligible(
                 first_secs: first.min(last) as f32 / fps,
                 last_secs: last as f32 / fps,
             },
-            Selection::Best => CycleError::NoFullStride {
+            Selection::Window { .. } | Selection::Best => CycleError::NoFullStride {
                 strides: 0,
                 left_onsets: 0,
                 right_onsets: 0,

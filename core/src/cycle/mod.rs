@@ -58,6 +58,13 @@ pub enum Selection {
     Best,
     /// The best of those that hold this time (seconds into the take).
     At(f32),
+    /// Exactly this window (the take's frames `start_frame..end_frame`),
+    /// as the editor's loop region picks it: it must run from a contact
+    /// onset to a later onset of the same foot.
+    Window {
+        start_frame: usize,
+        end_frame: usize,
+    },
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -96,6 +103,13 @@ pub enum CycleError {
         strides: usize,
         left_onsets: usize,
         right_onsets: usize,
+    },
+    #[error(
+        "frames {start_frame} to {end_frame} are no loop window: a loop runs from a foot's contact onset to a later onset of the same foot with the same contact state"
+    )]
+    NotAWindow {
+        start_frame: usize,
+        end_frame: usize,
     },
     #[error("loop time {at_secs} s is outside the take (0 to {duration_secs:.3} s)")]
     OutsideTake { at_secs: f32, duration_secs: f32 },
@@ -164,6 +178,47 @@ impl Cycle {
     /// Steps (of both feet) per minute.
     pub fn cadence_steps_per_min(&self) -> f32 {
         (2 * self.window.strides) as f32 * 60.0 / self.duration_secs()
+    }
+
+    /// The loop played `repeats` times as a player plays the file: the
+    /// ground-level root (joint 0) of each repeat moved by
+    /// [`Cycle::per_repeat`] from the one before, `repeats * N + 1`
+    /// frames, with the contacts of every frame. An editor shows this to
+    /// preview a root-motion cycle travelling.
+    pub fn repeated(&self, repeats: usize) -> crate::Result<(Motion, [Vec<bool>; 2])> {
+        let repeats = repeats.max(1);
+        let n = self.frames();
+        let per_repeat = self.per_repeat();
+        let mut translations = Vec::new();
+        let mut rotations = Vec::new();
+        let mut carry = Planar::IDENTITY;
+        let mut push = |carry: &Planar, f: usize| {
+            let t = self.motion.translations(f);
+            let r = self.motion.rotations(f);
+            translations.push(carry.transform_point(t[0]));
+            rotations.push(carry.rotation() * r[0]);
+            translations.extend_from_slice(&t[1..]);
+            rotations.extend_from_slice(&r[1..]);
+        };
+        for _ in 0..repeats {
+            for f in 0..n {
+                push(&carry, f);
+            }
+            carry = per_repeat.then_after(&carry);
+        }
+        push(&carry, 0);
+        let motion = Motion::new(
+            self.motion.name(),
+            self.fps(),
+            self.motion.skeleton().clone(),
+            translations,
+            rotations,
+        )?;
+        let contacts = self
+            .contacts
+            .clone()
+            .map(|c| seam::repeat_flags(&c, repeats));
+        Ok((motion, contacts))
     }
 }
 

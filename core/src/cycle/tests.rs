@@ -10,7 +10,7 @@ use super::seam::{foot_skate_cm_per_frame, loop_steps, repeat_flags, repeat_posi
 use super::*;
 use crate::features;
 use crate::generator::{GeneratorParams, generate};
-use crate::synth::{Model, SynthOptions, synthesize};
+use crate::synth::{Model, SynthRequest, synthesize};
 
 /// A take and its contacts.
 struct Take {
@@ -22,8 +22,8 @@ fn synth(params: &GeneratorParams) -> Take {
     static MODEL: OnceLock<std::sync::Mutex<Model>> = OnceLock::new();
     let model = MODEL.get_or_init(|| std::sync::Mutex::new(Model::builtin().expect("model")));
     let session = generate(params);
-    let mut m = model.lock().expect("model lock");
-    let s = synthesize(&mut m, &session, SynthOptions::default()).expect("synthesizes");
+    let m = model.lock().expect("model lock");
+    let s = synthesize(&m, &SynthRequest::new(&session)).expect("synthesizes");
     let contacts = [0, 1].map(|k| s.inputs.iter().map(|f| f.contact[k]).collect());
     Take {
         motion: s.cleaned,
@@ -435,4 +435,70 @@ fn clear_errors() {
     ] {
         assert!(!e.contains('\n'), "{e}");
     }
+}
+
+#[test]
+fn an_exact_window_is_looped_or_refused() {
+    let take = walk();
+    let best = make_cycle(&take.motion, &take.contacts, &options(RootMode::InPlace)).expect("best");
+    let w = best.window;
+    let exact = make_cycle(
+        &take.motion,
+        &take.contacts,
+        &CycleOptions {
+            selection: Selection::Window {
+                start_frame: w.start_frame,
+                end_frame: w.end_frame,
+            },
+            ..options(RootMode::InPlace)
+        },
+    )
+    .expect("the best window, asked for by its frames");
+    assert_eq!(exact.window, w);
+    let refused = make_cycle(
+        &take.motion,
+        &take.contacts,
+        &CycleOptions {
+            selection: Selection::Window {
+                start_frame: w.start_frame + 1,
+                end_frame: w.end_frame,
+            },
+            ..options(RootMode::InPlace)
+        },
+    );
+    assert!(
+        matches!(refused, Err(CycleError::NotAWindow { .. })),
+        "{refused:?}"
+    );
+}
+
+#[test]
+fn repeats_move_the_root_by_the_travel_and_keep_the_body() {
+    let take = turning_walk();
+    let c = make_cycle(&take.motion, &take.contacts, &options(RootMode::RootMotion)).expect("c");
+    let n = c.frames();
+    let (m, contacts) = c.repeated(3).expect("repeated");
+    assert_eq!(m.frame_count(), 3 * n + 1);
+    assert_eq!(contacts[0].len(), 3 * n + 1);
+    let per = c.per_repeat();
+    for f in [0, n / 2, n - 1] {
+        let p = per.power(2).transform_point(c.motion.translations(f)[0]);
+        assert!(
+            (m.translations(2 * n + f)[0] - p).length() < 1e-4,
+            "frame {f}"
+        );
+        assert_eq!(
+            m.translations(2 * n + f)[1..],
+            c.motion.translations(f)[1..]
+        );
+        assert_eq!(contacts[1][2 * n + f], c.contacts[1][f % n]);
+    }
+    // The last frame is the next repeat's first.
+    let last = per.power(3).transform_point(c.motion.translations(0)[0]);
+    assert!((m.translations(3 * n)[0] - last).length() < 1e-4);
+    // In place, every repeat is the same frames.
+    let still = make_cycle(&take.motion, &take.contacts, &options(RootMode::InPlace)).expect("s");
+    let (m, _) = still.repeated(2).expect("repeated");
+    let k = still.frames();
+    assert_eq!(m.translations(k + 3), still.motion.translations(3));
 }

@@ -5,6 +5,7 @@
 //! foot-lock clean-up holds planted feet in place.
 
 mod footlock;
+pub mod inputs;
 mod model;
 mod onnx;
 mod stream;
@@ -59,7 +60,7 @@ pub enum SynthError {
 
 /// Called with (frames done, total) as a take is synthesized; returning
 /// false cancels ([`SynthError::Cancelled`]).
-pub type Progress<'a> = &'a mut dyn FnMut(usize, usize) -> bool;
+pub type Progress<'a> = &'a dyn Fn(usize, usize) -> bool;
 
 /// Options of a whole-take synthesis.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -151,35 +152,63 @@ pub struct Start {
     pub root_delta: [f32; 3],
 }
 
-/// Synthesizes a whole take.
-pub fn synthesize(
-    model: &mut Model,
-    session: &Session,
-    options: SynthOptions,
-) -> Result<Synthesis, SynthError> {
-    synthesize_from(model, session, options, None)
+/// What to synthesize: a session, with options, from a start state,
+/// reporting progress. Built with [`SynthRequest::new`] and its setters.
+#[derive(Clone, Copy)]
+pub struct SynthRequest<'a> {
+    pub session: &'a Session,
+    pub options: SynthOptions,
+    /// The first state (None: the model's standing pose).
+    pub start: Option<&'a Start>,
+    /// Told (frames done, total) as frames are made; false cancels.
+    pub progress: Option<Progress<'a>>,
 }
 
-/// Synthesizes a whole take from a given start (None: standing).
-pub fn synthesize_from(
-    model: &mut Model,
-    session: &Session,
-    options: SynthOptions,
-    start_from: Option<&Start>,
-) -> Result<Synthesis, SynthError> {
-    synthesize_with_progress(model, session, options, start_from, &mut |_, _| true)
+impl<'a> SynthRequest<'a> {
+    /// The session with the default options, from standing.
+    pub fn new(session: &'a Session) -> Self {
+        Self {
+            session,
+            options: SynthOptions::default(),
+            start: None,
+            progress: None,
+        }
+    }
+
+    pub fn options(self, options: SynthOptions) -> Self {
+        Self { options, ..self }
+    }
+
+    /// Starts from `start` instead of standing.
+    pub fn start(self, start: Option<&'a Start>) -> Self {
+        Self { start, ..self }
+    }
+
+    pub fn progress(self, progress: Progress<'a>) -> Self {
+        Self {
+            progress: Some(progress),
+            ..self
+        }
+    }
 }
 
-/// [`synthesize_from`] reporting progress, and cancellable (the editor's
-/// background re-synthesis).
-pub fn synthesize_with_progress(
-    model: &mut Model,
-    session: &Session,
-    options: SynthOptions,
-    start_from: Option<&Start>,
-    progress: Progress<'_>,
-) -> Result<Synthesis, SynthError> {
+impl std::fmt::Debug for SynthRequest<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SynthRequest")
+            .field("session", &self.session.metadata().name)
+            .field("options", &self.options)
+            .field("start", &self.start.is_some())
+            .field("progress", &self.progress.is_some())
+            .finish()
+    }
+}
+
+/// Synthesizes a whole take: the one entry point (the CLI, the editor's
+/// background re-synthesis, batch and eval all call it). The model is
+/// only read, so threads may share it, each call with its own stream.
+pub fn synthesize(model: &Model, request: &SynthRequest<'_>) -> Result<Synthesis, SynthError> {
     let start = Instant::now();
+    let session = request.session;
     if (session.fps() - model.meta.fps).abs() > 1e-3 {
         return Err(SynthError::Fps {
             session: session.fps(),
@@ -197,9 +226,10 @@ pub fn synthesize_with_progress(
     } else {
         session.metadata().name.clone()
     };
-    let raw = run_inputs_progress(model, &inputs, style, &name, start_from, progress)?;
+    let frames = run_stream(model, &inputs, style, request.start, request.progress)?;
+    let raw = motion_from_frames(model, &frames, &name, model.meta.fps);
     let network_time = start.elapsed();
-    let cleaned = if options.foot_lock {
+    let cleaned = if request.options.foot_lock {
         let contacts = [0, 1].map(|k| inputs.iter().map(|f| f.contact[k]).collect());
         foot_lock(&raw, &model.rig, &contacts).map_err(SynthError::FootLock)?
     } else {
@@ -214,59 +244,36 @@ pub fn synthesize_with_progress(
     })
 }
 
-/// Runs the stream over prepared inputs and poses every frame.
-pub fn run_inputs(
-    model: &mut Model,
+/// Runs one stream over prepared inputs: every frame, the first being the
+/// start.
+fn run_stream(
+    model: &Model,
     inputs: &[InputFrame],
     style: usize,
-    name: &str,
-) -> Result<Motion, SynthError> {
-    run_inputs_from(model, inputs, style, name, None)
-}
-
-/// [`run_inputs`] from a given start (None: standing).
-pub fn run_inputs_from(
-    model: &mut Model,
-    inputs: &[InputFrame],
-    style: usize,
-    name: &str,
     start_from: Option<&Start>,
-) -> Result<Motion, SynthError> {
-    run_inputs_progress(model, inputs, style, name, start_from, &mut |_, _| true)
-}
-
-fn run_inputs_progress(
-    model: &mut Model,
-    inputs: &[InputFrame],
-    style: usize,
-    name: &str,
-    start_from: Option<&Start>,
-    progress: Progress<'_>,
-) -> Result<Motion, SynthError> {
+    progress: Option<Progress<'_>>,
+) -> Result<Vec<SynthFrame>, SynthError> {
     let n = inputs.len();
     let lookahead = model.meta.lookahead_frames;
-    let fps = model.meta.fps;
     let mut frames = Vec::with_capacity(n);
-    {
-        let mut stream = Stream::new(model, style, inputs[0].target_yaw);
-        if let Some(s) = start_from {
-            stream = stream.with_start(&s.state, s.root_delta)?;
-        }
-        frames.push(stream.current().clone());
-        for i in 0..n - 1 {
-            if !progress(i, n) {
-                return Err(SynthError::Cancelled);
-            }
-            let f = stream
-                .step(&inputs[i + 1], target_ahead(inputs, i, lookahead))
-                .map_err(|message| SynthError::Network {
-                    frame: i + 1,
-                    message,
-                })?;
-            frames.push(f.clone());
-        }
+    let mut stream = Stream::new(model, style, inputs[0].target_yaw)?;
+    if let Some(s) = start_from {
+        stream = stream.with_start(&s.state, s.root_delta)?;
     }
-    Ok(motion_from_frames(model, &frames, name, fps))
+    frames.push(stream.current().clone());
+    for i in 0..n - 1 {
+        if progress.is_some_and(|p| !p(i, n)) {
+            return Err(SynthError::Cancelled);
+        }
+        let f = stream
+            .step(&inputs[i + 1], target_ahead(inputs, i, lookahead))
+            .map_err(|message| SynthError::Network {
+                frame: i + 1,
+                message,
+            })?;
+        frames.push(f.clone());
+    }
+    Ok(frames)
 }
 
 /// Poses synthesized frames on the model's skeleton.

@@ -338,22 +338,17 @@ impl Model {
 
     /// One raw call of the movement network (for checks against PyTorch):
     /// `(root_delta, h_out)`.
-    pub fn run_movement(&mut self, x: &[f32], h: &[f32]) -> Result<(Vec<f32>, Vec<f32>), String> {
+    pub fn run_movement(&self, x: &[f32], h: &[f32]) -> Result<(Vec<f32>, Vec<f32>), String> {
         let mut out = [Vec::new(), Vec::new()];
-        self.movement.run(&[x, h], &mut out)?;
+        self.movement.spawn()?.run(&[x, h], &mut out)?;
         let [a, b] = out;
         Ok((a, b))
     }
 
     /// One raw call of the pose network: `(state, h_out, weights)`.
-    pub fn run_pose(
-        &mut self,
-        x_gate: &[f32],
-        h: &[f32],
-        x: &[f32],
-    ) -> Result<[Vec<f32>; 3], String> {
+    pub fn run_pose(&self, x_gate: &[f32], h: &[f32], x: &[f32]) -> Result<[Vec<f32>; 3], String> {
         let mut out = [Vec::new(), Vec::new(), Vec::new()];
-        self.pose.run(&[x_gate, h, x], &mut out)?;
+        self.pose.spawn()?.run(&[x_gate, h, x], &mut out)?;
         Ok(out)
     }
 

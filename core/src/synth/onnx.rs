@@ -1,16 +1,34 @@
 //! All tract code lives here (its API changes between releases): load a
-//! network once with fixed input shapes, optimise it, keep one runnable
-//! state, and run it one frame at a time with the recurrent state passed
-//! explicitly.
+//! network once with fixed input shapes and optimise it into a plan that
+//! is shared read-only ([`Network`]); each synthesis stream spawns its own
+//! run state ([`NetState`]) and runs it one frame at a time with the
+//! recurrent state passed explicitly, so that several streams (the live
+//! stream, a whole take, a batch on several threads) use one model.
+
+use std::sync::Arc;
 
 use tract_onnx::prelude::*;
 use tract_onnx::tract_core::model::TypedSimpleState;
 
-/// One optimised ONNX network with fixed input shapes.
+/// One optimised ONNX network with fixed input shapes, shared.
 pub struct Network {
-    state: TypedSimpleState,
+    plan: Arc<TypedRunnableModel>,
     input_shapes: Vec<Vec<usize>>,
     output_lens: Vec<usize>,
+}
+
+/// One stream's run state of a [`Network`].
+pub struct NetState {
+    state: TypedSimpleState,
+    input_shapes: Vec<Vec<usize>>,
+}
+
+impl std::fmt::Debug for NetState {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("NetState")
+            .field("input_shapes", &self.input_shapes)
+            .finish()
+    }
 }
 
 impl std::fmt::Debug for Network {
@@ -73,16 +91,30 @@ impl Network {
         let plan = typed
             .into_runnable()
             .map_err(|e| format!("cannot prepare the network: {e}"))?;
-        let state = plan
-            .spawn()
-            .map_err(|e| format!("cannot prepare the network: {e}"))?;
-        Ok(Self {
-            state,
+        let network = Self {
+            plan,
             input_shapes: input_shapes.to_vec(),
             output_lens: output_lens.to_vec(),
-        })
+        };
+        // A state that cannot be made is an error when loading, not later.
+        network.spawn()?;
+        Ok(network)
     }
 
+    /// A run state for one stream.
+    pub fn spawn(&self) -> Result<NetState, String> {
+        let state = self
+            .plan
+            .spawn()
+            .map_err(|e| format!("cannot prepare the network: {e}"))?;
+        Ok(NetState {
+            state,
+            input_shapes: self.input_shapes.clone(),
+        })
+    }
+}
+
+impl NetState {
     /// Runs one call; `inputs` in input order, flat. Outputs are written
     /// into `outputs` (reused buffers).
     pub fn run(&mut self, inputs: &[&[f32]], outputs: &mut [Vec<f32>]) -> Result<(), String> {

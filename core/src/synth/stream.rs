@@ -6,14 +6,17 @@
 //! The per-frame inputs mirror the trainer exactly (training/train.py,
 //! `Trainer.rollout`): contacts of the frame being predicted, target facing
 //! `lookahead_frames` ahead relative to the current facing (clamped), style
-//! one-hot, previous root motion, current state.
+//! one-hot, previous root motion, current state; [`super::inputs`]
+//! assembles them, checked by value against the trainer.
 
 use glam::{Quat, Vec3};
 
 use super::SynthError;
-use super::model::{CONTACT_DIM, Model};
+use super::inputs;
+use super::model::Model;
+use super::onnx::NetState;
 use crate::Rigid;
-use crate::features::{InputFrame, character_frame, wrap_angle};
+use crate::features::{InputFrame, character_frame};
 
 /// One synthesized frame: the character frame and the predicted state.
 #[derive(Clone, Debug, PartialEq)]
@@ -34,10 +37,17 @@ impl SynthFrame {
     }
 }
 
-/// Live synthesis state for one take.
+/// Synthesis state for one take: the recurrent state and the networks'
+/// run states are the stream's own, the model (networks, skeleton) is
+/// shared read-only, and the network inputs and outputs are buffers
+/// reused every step.
 #[derive(Debug)]
 pub struct Stream<'m> {
-    model: &'m mut Model,
+    model: &'m Model,
+    movement: NetState,
+    pose: NetState,
+    move_out: [Vec<f32>; 2],
+    pose_out: [Vec<f32>; 3],
     style: Vec<f32>,
     h_move: Vec<f32>,
     h_gate: Vec<f32>,
@@ -51,11 +61,11 @@ pub struct Stream<'m> {
 impl<'m> Stream<'m> {
     /// Starts at the model's initial (standing) pose at the world origin,
     /// facing `yaw`. `style` is the one-hot index ([`Model::style_index`]).
-    pub fn new(model: &'m mut Model, style: usize, yaw: f32) -> Self {
-        let mut one_hot = vec![0.0; model.style_count()];
-        if let Some(v) = one_hot.get_mut(style) {
-            *v = 1.0;
-        }
+    pub fn new(model: &'m Model, style: usize, yaw: f32) -> Result<Self, SynthError> {
+        let spawn_failed = |message| SynthError::Network { frame: 0, message };
+        let movement = model.movement.spawn().map_err(spawn_failed)?;
+        let pose = model.pose.spawn().map_err(spawn_failed)?;
+        let one_hot = inputs::style_one_hot(model.style_count(), style);
         let h_move = vec![0.0; model.move_hidden.iter().product()];
         let h_gate = vec![0.0; model.gate_hidden.iter().product()];
         let frame = SynthFrame {
@@ -64,8 +74,12 @@ impl<'m> Stream<'m> {
             state: model.meta.initial_state.clone(),
             expert_weights: Vec::new(),
         };
-        Self {
+        Ok(Self {
             model,
+            movement,
+            pose,
+            move_out: [Vec::new(), Vec::new()],
+            pose_out: [Vec::new(), Vec::new(), Vec::new()],
             style: one_hot,
             h_move,
             h_gate,
@@ -74,7 +88,7 @@ impl<'m> Stream<'m> {
             x_move: Vec::new(),
             x_gate: Vec::new(),
             x_pose: Vec::new(),
-        }
+        })
     }
 
     /// Starts from a given state and previous root motion instead of the
@@ -109,53 +123,48 @@ impl<'m> Stream<'m> {
     /// made; `target_yaw` is the wanted facing `lookahead_frames` ahead (the
     /// steering curve there; while recording live, its current value).
     pub fn step(&mut self, next: &InputFrame, target_yaw: f32) -> Result<&SynthFrame, String> {
-        let mut contact = [0f32; CONTACT_DIM];
-        for k in 0..2 {
-            if next.contact[k] {
-                contact[k] = 1.0;
-                contact[2 + 2 * k] = next.pad[k].x;
-                contact[3 + 2 * k] = next.pad[k].y;
-            }
-        }
+        let contact = inputs::contact_input(next);
         let max_turn = self.model.meta.max_turn_rad;
-        let rel = wrap_angle(target_yaw - self.frame.yaw).clamp(-max_turn, max_turn);
-        let target = [rel.sin(), rel.cos()];
+        let target = inputs::target_input(target_yaw, self.frame.yaw, max_turn);
+        inputs::movement_input(
+            &mut self.x_move,
+            &self.root_delta,
+            &contact,
+            &target,
+            &self.style,
+        );
+        self.movement
+            .run(&[&self.x_move, &self.h_move], &mut self.move_out)?;
+        let rd = [
+            self.move_out[0][0],
+            self.move_out[0][1],
+            self.move_out[0][2],
+        ];
+        // The new hidden state; the old one's buffer is the next output.
+        std::mem::swap(&mut self.h_move, &mut self.move_out[1]);
 
-        self.x_move.clear();
-        self.x_move.extend_from_slice(&self.root_delta);
-        self.x_move.extend_from_slice(&contact);
-        self.x_move.extend_from_slice(&target);
-        self.x_move.extend_from_slice(&self.style);
-        let mut move_out = [Vec::new(), Vec::new()];
-        self.model
-            .movement
-            .run(&[&self.x_move, &self.h_move], &mut move_out)?;
-        let rd = [move_out[0][0], move_out[0][1], move_out[0][2]];
-        self.h_move = std::mem::take(&mut move_out[1]);
-
-        self.x_gate.clear();
-        self.x_gate.extend_from_slice(&contact);
-        self.x_gate.extend_from_slice(&self.style);
-        self.x_pose.clear();
-        self.x_pose.extend_from_slice(&contact);
-        self.x_pose.extend_from_slice(&target);
-        self.x_pose.extend_from_slice(&self.frame.state);
-        self.x_pose.extend_from_slice(&self.style);
-        self.x_pose.extend_from_slice(&rd);
-        let mut pose_out = [Vec::new(), Vec::new(), Vec::new()];
-        self.model
-            .pose
-            .run(&[&self.x_gate, &self.h_gate, &self.x_pose], &mut pose_out)?;
-        if pose_out[0].iter().any(|v| !v.is_finite()) || rd.iter().any(|v| !v.is_finite()) {
+        inputs::pose_inputs(
+            &mut self.x_gate,
+            &mut self.x_pose,
+            &contact,
+            &target,
+            &self.frame.state,
+            &self.style,
+            &rd,
+        );
+        self.pose.run(
+            &[&self.x_gate, &self.h_gate, &self.x_pose],
+            &mut self.pose_out,
+        )?;
+        if self.pose_out[0].iter().any(|v| !v.is_finite()) || rd.iter().any(|v| !v.is_finite()) {
             return Err("the networks produced a non-finite value".into());
         }
-        let [state, h_gate, weights] = pose_out;
-        self.h_gate = h_gate;
+        std::mem::swap(&mut self.h_gate, &mut self.pose_out[1]);
+        std::mem::swap(&mut self.frame.state, &mut self.pose_out[0]);
+        std::mem::swap(&mut self.frame.expert_weights, &mut self.pose_out[2]);
         // Advance the character frame by the predicted root motion.
         self.frame.origin += Quat::from_rotation_y(self.frame.yaw) * Vec3::new(rd[0], 0.0, rd[1]);
         self.frame.yaw += rd[2];
-        self.frame.state = state;
-        self.frame.expert_weights = weights;
         self.root_delta = rd;
         Ok(&self.frame)
     }

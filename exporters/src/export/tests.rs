@@ -20,8 +20,8 @@ fn walk() -> &'static (Motion, Motion, [Vec<bool>; 2]) {
             duration_secs: 2.0,
             ..GeneratorParams::walk()
         });
-        let mut model = Model::builtin().expect("built-in model");
-        let r = synth::synthesize(&mut model, &session, Default::default()).expect("synthesis");
+        let model = Model::builtin().expect("built-in model");
+        let r = synth::synthesize(&model, &synth::SynthRequest::new(&session)).expect("synthesis");
         let contacts = [0, 1].map(|k| r.inputs.iter().map(|f| f.contact[k]).collect());
         (r.raw, r.cleaned, contacts)
     })

@@ -7,23 +7,29 @@
 //! ends), double-click on an empty track adds a contact or a key; drags
 //! are one undo step each. Wheel pans, Ctrl+wheel zooms about the cursor.
 
-use egui::{Color32, Id, Pos2, Rect, Sense, Stroke, Vec2 as EVec2};
-use fingerwalk_core::session::{
-    Contact, ContactEdge, ContactId, Edit, Foot, Interpolation, Session, SteeringKey,
-};
+pub mod drag;
+mod loop_track;
+mod tracks;
+
+use egui::{Color32, Pos2, Rect, Sense, Stroke, Vec2 as EVec2};
+use fingerwalk_core::cycle::Window;
+use fingerwalk_core::session::{Contact, Edit, Foot, Interpolation, Session, SteeringKey};
 use glam::Vec2;
 
 use super::commands::{Command, Selection};
+use super::ids;
 use super::pad::foot_color;
 use super::timeline_map::{TimelineMap, TimelineView, snap_to_frame};
+use drag::Drag;
+use loop_track::loop_track_ui;
+use tracks::{foot_track_ui, steering_ui};
 
 const LABEL_W: f32 = 70.0;
 const RULER_H: f32 = 20.0;
+const LOOP_H: f32 = 18.0;
 const FOOT_H: f32 = 28.0;
 const STEER_H: f32 = 80.0;
 const STYLE_H: f32 = 22.0;
-/// Pointer distance (points) from a bar's end that grabs the end.
-const EDGE_GRAB_PT: f32 = 6.0;
 /// Length of a contact added by double-click.
 const NEW_CONTACT_SECS: f32 = 0.3;
 
@@ -32,6 +38,8 @@ const NEW_CONTACT_SECS: f32 = 0.3;
 pub struct TimelineLayout {
     pub map: TimelineMap,
     pub ruler: Rect,
+    /// The loop region's row, under the ruler.
+    pub loop_row: Rect,
     pub left: Rect,
     pub right: Rect,
     pub steering: Rect,
@@ -78,30 +86,6 @@ impl TimelineLayout {
     }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum DragKind {
-    Move {
-        id: ContactId,
-        orig_start: f32,
-    },
-    Resize {
-        id: ContactId,
-        edge: ContactEdge,
-        orig: f32,
-    },
-    Key {
-        index: usize,
-        orig_time: f32,
-        orig_yaw: f32,
-    },
-}
-
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Drag {
-    kind: DragKind,
-    press: Pos2,
-}
-
 /// The timeline's state between frames.
 #[derive(Default)]
 pub struct TimelineState {
@@ -131,8 +115,18 @@ pub struct RecordingView {
     pub contacts: [Vec<(f32, f32)>; 2],
 }
 
+/// The walk-cycle loop region as the timeline shows it.
+pub struct LoopInput<'a> {
+    pub region: Option<Window>,
+    /// Where its ends can snap (see `loop_region::windows`).
+    pub windows: &'a [Window],
+    /// The preview plays only the region (its end is marked as the seam).
+    pub playing: bool,
+}
+
 pub struct TimelineInput<'a> {
     pub session: &'a Session,
+    pub looping: LoopInput<'a>,
     pub playhead_secs: f32,
     pub selection: Option<Selection>,
     pub styles: &'a [String],
@@ -155,7 +149,7 @@ pub fn timeline_ui(
     toolbar_ui(ui, state, input, &mut cmds);
 
     let width = ui.available_width().max(LABEL_W + 50.0);
-    let height = RULER_H + 2.0 * FOOT_H + STEER_H + STYLE_H;
+    let height = RULER_H + LOOP_H + 2.0 * FOOT_H + STEER_H + STYLE_H;
     let (area, _) = ui.allocate_exact_size(EVec2::new(width, height), Sense::hover());
     let tracks_left = area.min.x + LABEL_W;
     let tracks_w = area.max.x - tracks_left;
@@ -187,7 +181,8 @@ pub fn timeline_ui(
         Rect::from_min_max(Pos2::new(tracks_left, y0), Pos2::new(area.max.x, y0 + h))
     };
     let ruler = row(area.min.y, RULER_H);
-    let left = row(ruler.max.y, FOOT_H);
+    let loop_row = row(ruler.max.y, LOOP_H);
+    let left = row(loop_row.max.y, FOOT_H);
     let right = row(left.max.y, FOOT_H);
     let steering = row(right.max.y, STEER_H);
     let style = row(steering.max.y, STYLE_H);
@@ -205,6 +200,7 @@ pub fn timeline_ui(
     let layout = TimelineLayout {
         map,
         ruler,
+        loop_row,
         left,
         right,
         steering,
@@ -216,6 +212,7 @@ pub fn timeline_ui(
     let painter = ui.painter_at(area);
     painter.rect_filled(area, 0.0, Color32::from_rgb(30, 32, 38));
     for (r, name) in [
+        (loop_row, "loop"),
         (left, "left foot"),
         (right, "right foot"),
         (steering, "steering"),
@@ -276,6 +273,7 @@ pub fn timeline_ui(
             );
         }
         steering_ui(ui, state, &layout, session, input.selection, &mut cmds);
+        loop_track_ui(ui, state, &layout, fps, &input.looping, &mut cmds);
         let label = session.style().unwrap_or("(no style)");
         let r = Rect::from_min_max(
             Pos2::new(map.x_from_time(0.0).max(tracks_left), style.min.y + 3.0),
@@ -378,7 +376,7 @@ fn toolbar_ui(
         ui.label("Style");
         let current = session.style().map(str::to_owned);
         let mut chosen = current.clone();
-        egui::ComboBox::from_id_salt("timeline-style")
+        egui::ComboBox::from_id_salt(ids::STYLE_COMBO)
             .selected_text(current.as_deref().unwrap_or("(none)"))
             .show_ui(ui, |ui| {
                 ui.selectable_value(&mut chosen, None, "(none)");
@@ -437,286 +435,11 @@ fn ruler_ui(
     if !interactive {
         return;
     }
-    let r = ui.interact(
-        layout.ruler,
-        Id::unique("timeline-ruler"),
-        Sense::click_and_drag(),
-    );
+    let r = ui.interact(layout.ruler, ids::ruler(), Sense::click_and_drag());
     if (r.clicked() || r.dragged())
         && let Some(p) = r.interact_pointer_pos()
     {
         let t = snap_to_frame(map.time_from_x(p.x), fps).clamp(0.0, duration);
         cmds.push(Command::Seek(t));
-    }
-}
-
-fn foot_track_ui(
-    ui: &mut egui::Ui,
-    state: &mut TimelineState,
-    layout: &TimelineLayout,
-    session: &Session,
-    foot: Foot,
-    selection: Option<Selection>,
-    cmds: &mut Vec<Command>,
-) {
-    let row = layout.foot_row(foot);
-    let map = layout.map;
-    let fps = session.fps();
-    let duration = session.duration_secs();
-    // The empty track first, so bars drawn later take the pointer.
-    let bg = ui.interact(
-        row,
-        Id::unique(("timeline-track", foot.index())),
-        Sense::click(),
-    );
-    if bg.double_clicked()
-        && let Some(p) = bg.interact_pointer_pos()
-    {
-        let contact = new_contact(session, foot, map.time_from_x(p.x));
-        cmds.push(Command::Edit(Edit::AddContact { foot, contact }));
-    } else if bg.clicked()
-        && let Some(p) = bg.interact_pointer_pos()
-    {
-        cmds.push(Command::Select(None));
-        cmds.push(Command::Seek(
-            snap_to_frame(map.time_from_x(p.x), fps).clamp(0.0, duration),
-        ));
-    }
-    let painter = ui.painter_at(row);
-    for c in session.contacts(foot) {
-        let bar = layout.contact_rect(foot, c.start_secs, c.end_secs);
-        if bar.max.x < row.min.x || bar.min.x > row.max.x {
-            continue;
-        }
-        let id = Id::unique(("timeline-contact", c.id.0));
-        let resp = ui.interact(
-            bar.expand2(EVec2::new(3.0, 0.0)),
-            id,
-            Sense::click_and_drag(),
-        );
-        let selected = selection == Some(Selection::Contact(c.id));
-        let near_edge = |x: f32| {
-            bar.width() > 2.5 * EDGE_GRAB_PT
-                && ((x - bar.min.x).abs() <= EDGE_GRAB_PT || (x - bar.max.x).abs() <= EDGE_GRAB_PT)
-        };
-        if let Some(h) = resp.hover_pos()
-            && near_edge(h.x)
-        {
-            ui.ctx().set_cursor_icon(egui::CursorIcon::ResizeHorizontal);
-        }
-        if resp.clicked() {
-            cmds.push(Command::Select(Some(Selection::Contact(c.id))));
-        }
-        if resp.drag_started() {
-            let press = ui
-                .input(|i| i.pointer.press_origin())
-                .or(resp.interact_pointer_pos())
-                .unwrap_or(bar.center());
-            let kind = if bar.width() > 2.5 * EDGE_GRAB_PT
-                && (press.x - bar.min.x).abs() <= EDGE_GRAB_PT
-            {
-                DragKind::Resize {
-                    id: c.id,
-                    edge: ContactEdge::Start,
-                    orig: c.start_secs,
-                }
-            } else if bar.width() > 2.5 * EDGE_GRAB_PT
-                && (press.x - bar.max.x).abs() <= EDGE_GRAB_PT
-            {
-                DragKind::Resize {
-                    id: c.id,
-                    edge: ContactEdge::End,
-                    orig: c.end_secs,
-                }
-            } else {
-                DragKind::Move {
-                    id: c.id,
-                    orig_start: c.start_secs,
-                }
-            };
-            state.drag = Some(Drag { kind, press });
-            cmds.push(Command::Select(Some(Selection::Contact(c.id))));
-            cmds.push(Command::BeginDrag);
-        }
-        if let Some(drag) = state.drag
-            && resp.dragged()
-            && let Some(p) = resp.interact_pointer_pos()
-        {
-            let dt = map.secs_from_px(p.x - drag.press.x);
-            match drag.kind {
-                DragKind::Move { id, orig_start } if id == c.id => {
-                    let len = c.duration_secs();
-                    let want =
-                        snap_to_frame(orig_start + dt, fps).clamp(0.0, (duration - len).max(0.0));
-                    let delta = want - c.start_secs;
-                    if delta.abs() > 1e-6 {
-                        cmds.push(Command::Edit(Edit::MoveContact {
-                            id,
-                            delta_secs: delta,
-                        }));
-                    }
-                }
-                DragKind::Resize { id, edge, orig } if id == c.id => {
-                    let want = snap_to_frame(orig + dt, fps).clamp(0.0, duration);
-                    let current = match edge {
-                        ContactEdge::Start => c.start_secs,
-                        ContactEdge::End => c.end_secs,
-                    };
-                    if (want - current).abs() > 1e-6 {
-                        cmds.push(Command::Edit(Edit::ResizeContact {
-                            id,
-                            edge,
-                            time_secs: want,
-                        }));
-                    }
-                }
-                _ => {}
-            }
-        }
-        if resp.drag_stopped() {
-            state.drag = None;
-            cmds.push(Command::EndDrag);
-        }
-        let col = foot_color(foot);
-        painter.rect_filled(
-            bar,
-            3.0,
-            if selected {
-                col
-            } else {
-                col.gamma_multiply(0.75)
-            },
-        );
-        if selected {
-            painter.rect_stroke(
-                bar,
-                3.0,
-                Stroke::new(2.0, Color32::WHITE),
-                egui::StrokeKind::Outside,
-            );
-        }
-    }
-}
-
-fn steering_ui(
-    ui: &mut egui::Ui,
-    state: &mut TimelineState,
-    layout: &TimelineLayout,
-    session: &Session,
-    selection: Option<Selection>,
-    cmds: &mut Vec<Command>,
-) {
-    let row = layout.steering;
-    let map = layout.map;
-    let fps = session.fps();
-    let duration = session.duration_secs();
-    let bg = ui.interact(row, Id::unique("timeline-steering"), Sense::click());
-    if bg.double_clicked()
-        && let Some(p) = bg.interact_pointer_pos()
-    {
-        let t = snap_to_frame(map.time_from_x(p.x), fps).clamp(0.0, duration);
-        let (lo, _) = layout.yaw_range;
-        let yaw = lo + (layout.y_from_yaw(lo) - p.y) * layout.yaw_per_pt();
-        cmds.push(Command::Edit(Edit::AddSteeringKey {
-            key: SteeringKey::new(t, yaw, Interpolation::Smooth),
-        }));
-    } else if bg.clicked() {
-        cmds.push(Command::Select(None));
-    }
-    let painter = ui.painter_at(row);
-    // Zero facing and the curve, one sample per 2 points.
-    let zero_y = layout.y_from_yaw(0.0);
-    if zero_y > row.min.y && zero_y < row.max.y {
-        painter.line_segment(
-            [Pos2::new(row.min.x, zero_y), Pos2::new(row.max.x, zero_y)],
-            Stroke::new(1.0, Color32::from_gray(70)),
-        );
-    }
-    let x0 = map.x_from_time(0.0).max(row.min.x);
-    let x1 = map.x_from_time(duration).min(row.max.x);
-    let mut pts = Vec::new();
-    let mut x = x0;
-    while x <= x1 {
-        pts.push(Pos2::new(
-            x,
-            layout.y_from_yaw(session.facing_at(map.time_from_x(x))),
-        ));
-        x += 2.0;
-    }
-    if pts.len() > 1 {
-        painter.add(egui::Shape::line(
-            pts,
-            Stroke::new(2.0, Color32::from_rgb(90, 150, 255)),
-        ));
-    }
-    let keys = session.steering().keys();
-    for (index, key) in keys.iter().enumerate() {
-        let p = layout.key_pos(key);
-        if !row.expand(4.0).contains(p) {
-            continue;
-        }
-        let hit = Rect::from_center_size(p, EVec2::splat(12.0));
-        let resp = ui.interact(
-            hit,
-            Id::unique(("timeline-key", index)),
-            Sense::click_and_drag(),
-        );
-        let selected = selection == Some(Selection::SteeringKey(index));
-        if resp.clicked() {
-            cmds.push(Command::Select(Some(Selection::SteeringKey(index))));
-        }
-        if resp.drag_started() {
-            let press = ui.input(|i| i.pointer.press_origin()).unwrap_or(p);
-            state.drag = Some(Drag {
-                kind: DragKind::Key {
-                    index,
-                    orig_time: key.time_secs,
-                    orig_yaw: key.yaw_rad,
-                },
-                press,
-            });
-            cmds.push(Command::Select(Some(Selection::SteeringKey(index))));
-            cmds.push(Command::BeginDrag);
-        }
-        if let Some(Drag {
-            kind:
-                DragKind::Key {
-                    index: di,
-                    orig_time,
-                    orig_yaw,
-                },
-            press,
-        }) = state.drag
-            && di == index
-            && resp.dragged()
-            && let Some(pp) = resp.interact_pointer_pos()
-        {
-            let lo = if index == 0 {
-                0.0
-            } else {
-                keys[index - 1].time_secs + 1e-3
-            };
-            let hi = keys.get(index + 1).map_or(duration, |k| k.time_secs - 1e-3);
-            let t = snap_to_frame(orig_time + map.secs_from_px(pp.x - press.x), fps)
-                .clamp(lo, hi.max(lo));
-            let yaw = orig_yaw - (pp.y - press.y) * layout.yaw_per_pt();
-            if (t - key.time_secs).abs() > 1e-6 || (yaw - key.yaw_rad).abs() > 1e-6 {
-                cmds.push(Command::Edit(Edit::MoveSteeringKey {
-                    index,
-                    time_secs: t,
-                    yaw_rad: yaw,
-                }));
-            }
-        }
-        if resp.drag_stopped() {
-            state.drag = None;
-            cmds.push(Command::EndDrag);
-        }
-        let col = if selected {
-            Color32::WHITE
-        } else {
-            Color32::from_rgb(150, 190, 255)
-        };
-        painter.circle_filled(p, if selected { 5.5 } else { 4.0 }, col);
     }
 }

@@ -1,0 +1,78 @@
+//! The menu bar: File and Edit, with each item's shortcut shown.
+
+use super::super::app::EditorApp;
+use super::super::commands::{Command, Dialog};
+use super::shortcuts as keys;
+
+/// A menu button with its shortcut on the right, as desktop menus show.
+fn item(
+    ui: &mut egui::Ui,
+    enabled: bool,
+    label: &str,
+    shortcut: Option<&egui::KeyboardShortcut>,
+) -> bool {
+    let mut b = egui::Button::new(label);
+    if let Some(s) = shortcut {
+        b = b.shortcut_text(ui.ctx().format_shortcut(s));
+    }
+    ui.add_enabled(enabled, b).clicked()
+}
+
+pub fn menu_ui(ui: &mut egui::Ui, app: &EditorApp, cmds: &mut Vec<Command>) {
+    let rt = &app.rt;
+    ui.menu_button("File", |ui| {
+        if item(ui, true, "New", Some(&keys::NEW)) {
+            cmds.push(Command::NewSession);
+        }
+        if item(ui, true, "Open...", Some(&keys::OPEN)) {
+            cmds.push(Command::Show(Dialog::Open));
+        }
+        ui.menu_button("Open recent", |ui| {
+            if app.recent_files.is_empty() {
+                ui.weak("(none)");
+            }
+            for p in &app.recent_files {
+                if ui.button(p.to_string_lossy()).clicked() {
+                    cmds.push(Command::Open(p.clone()));
+                }
+            }
+        });
+        if item(ui, true, "Save", Some(&keys::SAVE)) {
+            cmds.push(Command::Save);
+        }
+        if item(ui, true, "Save as...", Some(&keys::SAVE_AS)) {
+            cmds.push(Command::Show(Dialog::SaveAs));
+        }
+        ui.separator();
+        if item(ui, true, "Export...", Some(&keys::EXPORT)) {
+            cmds.push(Command::Show(Dialog::Export));
+        }
+        ui.separator();
+        if item(ui, true, "Quit", Some(&keys::QUIT)) {
+            cmds.push(Command::Quit);
+        }
+    });
+    ui.menu_button("Edit", |ui| {
+        if item(ui, rt.doc.can_undo(), "Undo", Some(&keys::UNDO)) {
+            cmds.push(Command::Undo);
+        }
+        if item(ui, rt.doc.can_redo(), "Redo", Some(&keys::REDO)) {
+            cmds.push(Command::Redo);
+        }
+        if item(
+            ui,
+            rt.selection.is_some(),
+            "Delete selection",
+            Some(&keys::DELETE),
+        ) {
+            cmds.push(Command::DeleteSelection);
+        }
+        ui.separator();
+        if item(ui, true, "Go to start", Some(&keys::HOME)) {
+            cmds.push(Command::Seek(0.0));
+        }
+        if item(ui, true, "Go to end", Some(&keys::END)) {
+            cmds.push(Command::SeekEnd);
+        }
+    });
+}

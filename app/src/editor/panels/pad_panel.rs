@@ -1,0 +1,55 @@
+//! The pad panel: the pad widget (touch, mouse, keys, wheel) and its
+//! help. What the pointers did goes to the recorder as a command.
+
+use super::super::app::{EditorApp, PAD_TO_GROUND_SCALE};
+use super::super::commands::{Command, PadInput, Selection, Toggle};
+use super::super::pad::{PadView, pad_ui};
+
+pub fn pad_panel_ui(ui: &mut egui::Ui, app: &mut EditorApp, now: f64, cmds: &mut Vec<Command>) {
+    ui.heading("Pad");
+    let mut alternate = app.alternate_feet;
+    if ui
+        .checkbox(&mut alternate, "Alternate feet (one button / pen)")
+        .changed()
+    {
+        cmds.push(Command::Set(Toggle::AlternateFeet, alternate));
+    }
+    let rt = &mut app.rt;
+    let session = rt.doc.session();
+    let (feet, yaw) = match (&rt.recording, &rt.practice) {
+        (Some(r), _) => r
+            .recorder
+            .as_ref()
+            .map_or(([None, None], 0.0), |r| (r.feet_down(), r.yaw_rad())),
+        (None, Some(p)) => (p.feet_down(), p.yaw_rad()),
+        (None, None) => ([None, None], 0.0),
+    };
+    let selected = match rt.selection {
+        Some(Selection::Contact(id)) => session.contact(id),
+        _ => None,
+    };
+    let view = PadView {
+        feet_down_ground_m: feet,
+        pad_to_ground_scale: PAD_TO_GROUND_SCALE,
+        recording: rt.recording.is_some(),
+        waiting_for_touch: rt.recording.as_ref().is_some_and(|r| r.recorder.is_none()),
+        yaw_rad: yaw,
+        alternate_feet: app.alternate_feet,
+        selected,
+        now,
+        has_focus: ui.ctx().input(|i| i.focused),
+    };
+    let out = pad_ui(ui, &mut rt.pad, &view);
+    cmds.extend(out.commands);
+    if !out.events.is_empty() || out.steer_rad != 0.0 {
+        cmds.push(Command::Pad(PadInput {
+            now,
+            events: out.events,
+            steer_rad: out.steer_rad,
+        }));
+    }
+    ui.weak(
+        "Touch: two fingers are the feet, a finger in the strip steers. \
+         Mouse: left button = left foot, right button = right foot; A/D, arrows or the wheel steer.",
+    );
+}

@@ -1,0 +1,367 @@
+//! Recording in the editor: pad events go to the core's recorder (or to
+//! a practice recorder that only draws the trails), the recorder's frames
+//! go to the live synthesis stream, and Stop turns the take into a new,
+//! unsaved document. The take's clock starts at the first touch unless
+//! the user keeps the lead-in.
+
+use std::collections::VecDeque;
+use std::sync::Arc;
+
+use fingerwalk_core::session::recorder::{PadEvent, PointerPhase, Recorder, RecorderConfig};
+use fingerwalk_core::session::{Foot, Session};
+use fingerwalk_core::{Motion, Quat, Vec3};
+use fingerwalk_exporters::render::{Footprint, Scene};
+
+use super::app::{EditorApp, PAD_TO_GROUND_SCALE};
+use super::synth_worker::{LiveFrame, ModelInfo};
+
+/// Live root path points kept for the viewport while recording.
+const MAX_LIVE_PATH: usize = 4000;
+/// A practice recorder (trails when not recording) restarts after this
+/// long with no foot down, so that it never grows.
+const PRACTICE_IDLE_SECS: f64 = 30.0;
+
+/// The live character while recording.
+pub(super) struct LiveView {
+    skeleton: fingerwalk_core::Skeleton,
+    rig: fingerwalk_core::rig::Rig,
+    fps: f32,
+    scene: Scene,
+    /// The scene as last sent to the viewport.
+    pub shown_scene: Arc<Scene>,
+    pub motion: Arc<Motion>,
+    path: VecDeque<Vec3>,
+    was_down: [bool; 2],
+    pub content_id: u64,
+}
+
+pub(super) struct ActiveRecording {
+    /// None until the first touch (the take starts there), unless the
+    /// lead-in is kept.
+    pub recorder: Option<Recorder>,
+    /// The settings, with the UI clock when Record was pressed.
+    config: RecorderConfig,
+    pub live: Option<LiveView>,
+}
+
+impl ActiveRecording {
+    /// The take's time at `now` (0 before the first touch).
+    pub fn take_time(&self, now: f64) -> f32 {
+        self.recorder.as_ref().map_or(0.0, |r| r.take_time(now))
+    }
+}
+
+/// Whether a batch of pad input starts the take: a finger down, or a turn.
+fn starts_take(events: &[PadEvent], steer_rad: f32) -> Option<f64> {
+    events
+        .iter()
+        .find(|e| matches!(e.phase, PointerPhase::Down { .. }))
+        .map(|e| e.time_secs)
+        .or((steer_rad != 0.0).then_some(f64::NAN))
+}
+
+impl EditorApp {
+    /// Gives pad events to the recorder, or to the practice recorder that
+    /// draws the trails when not recording (and says that it is not
+    /// recording when a foot goes down).
+    pub(super) fn feed_pad(&mut self, now: f64, events: &[PadEvent], steer_rad: f32) {
+        let keep_lead_in = self.keep_lead_in;
+        let recorder = if let Some(r) = &mut self.rt.recording {
+            if r.recorder.is_none()
+                && let Some(t) = starts_take(events, steer_rad)
+            {
+                let origin = if t.is_finite() { t } else { now };
+                r.recorder = Some(Recorder::new(RecorderConfig {
+                    origin_secs: if keep_lead_in {
+                        r.config.origin_secs
+                    } else {
+                        origin
+                    },
+                    ..r.config.clone()
+                }));
+            }
+            match &mut r.recorder {
+                Some(rec) => rec,
+                None => return,
+            }
+        } else {
+            if events
+                .iter()
+                .any(|e| matches!(e.phase, PointerPhase::Down { .. }))
+            {
+                self.rt.set_status(
+                    now,
+                    "not recording: press Record (R) to record a take; the pad only draws trails now",
+                    false,
+                );
+            }
+            let idle = self.rt.practice.as_ref().is_some_and(|p| {
+                p.feet_down() == [None, None] && now - p.config().origin_secs > PRACTICE_IDLE_SECS
+            });
+            let has_input = !events.is_empty() || steer_rad != 0.0;
+            if idle || (self.rt.practice.is_none() && has_input) {
+                self.rt.practice = Some(Recorder::new(self.recorder_config(now)));
+            }
+            match &mut self.rt.practice {
+                Some(p) => p,
+                None => return,
+            }
+        };
+        for e in events {
+            recorder.handle(e);
+        }
+        if steer_rad != 0.0 {
+            recorder.steer(now, steer_rad);
+        }
+    }
+
+    /// The settings of a recording that starts at `now` (the UI clock).
+    pub(super) fn recorder_config(&self, now: f64) -> RecorderConfig {
+        let session = self.rt.doc.session();
+        let fps = self.rt.model.as_ref().map_or(session.fps(), |m| m.fps);
+        let style = session
+            .style()
+            .filter(|s| {
+                self.rt
+                    .model
+                    .as_ref()
+                    .is_none_or(|m| m.styles.iter().any(|x| x == s))
+            })
+            .map(str::to_owned);
+        RecorderConfig {
+            fps,
+            pad_to_ground_scale: PAD_TO_GROUND_SCALE,
+            style,
+            start_yaw_rad: 0.0,
+            name: String::new(),
+            origin_secs: now,
+        }
+    }
+
+    pub(super) fn start_recording(&mut self, ctx: &egui::Context) {
+        let Some(model) = self.rt.model.clone() else {
+            self.rt
+                .set_status(ctx.input(|i| i.time), "the model is not loaded yet", true);
+            return;
+        };
+        if self.rt.recording.is_some() {
+            return;
+        }
+        let now = ctx.input(|i| i.time);
+        let config = self.recorder_config(now);
+        let style = config
+            .style
+            .as_ref()
+            .and_then(|s| model.styles.iter().position(|x| x == s))
+            .map_or(0, |i| i + 1);
+        let live = live_view(&model, self.rt.content_counter + 1_000_000);
+        if let Some(w) = &self.rt.worker {
+            w.live_start(style, config.start_yaw_rad);
+        }
+        self.rt.playback.playing = false;
+        self.rt.practice = None;
+        self.rt.live_step_ms.clear();
+        let recorder = self.keep_lead_in.then(|| Recorder::new(config.clone()));
+        self.rt.recording = Some(ActiveRecording {
+            recorder,
+            config,
+            live,
+        });
+        self.rt.set_status(
+            now,
+            if self.keep_lead_in {
+                "recording: walk with two fingers (or the mouse buttons) on the pad"
+            } else {
+                "recording: the take starts at the first touch; walk with two fingers (or the mouse buttons) on the pad"
+            },
+            false,
+        );
+    }
+
+    pub(super) fn stop_recording(&mut self, ctx: &egui::Context) {
+        let Some(rec) = self.rt.recording.take() else {
+            return;
+        };
+        if let Some(w) = &self.rt.worker {
+            w.live_stop();
+        }
+        let now = ctx.input(|i| i.time);
+        let t = rec.take_time(now);
+        let n = self.rt.live_step_ms.len();
+        if n > 0 {
+            let mean = self.rt.live_step_ms.iter().sum::<f32>() / n as f32;
+            let max = self.rt.live_step_ms.iter().copied().fold(0.0, f32::max);
+            self.rt.stats.live_step_ms = Some((mean, max));
+            if self.rt.log_stats {
+                eprintln!(
+                    "editor stats: live synthesis {n} frames, step mean {mean:.2} ms, max {max:.2} ms"
+                );
+            }
+        }
+        let Some(recorder) = rec.recorder else {
+            self.rt.set_status(
+                now,
+                "nothing recorded: the pad was not touched, the take is unchanged",
+                false,
+            );
+            return;
+        };
+        match recorder.finish(now) {
+            Ok(session) if is_empty_take(&session) => self.rt.set_status(
+                now,
+                "nothing recorded: no foot touched the pad, the take is unchanged",
+                false,
+            ),
+            Ok(mut session) => {
+                self.rt.takes_recorded = next_take_number(self.rt.takes_recorded, self.session());
+                session.metadata_mut().name = format!("take-{}", self.rt.takes_recorded);
+                let contacts =
+                    session.contacts(Foot::Left).len() + session.contacts(Foot::Right).len();
+                let style = session.style().unwrap_or("no style").to_owned();
+                self.rt.doc.replace_session(session);
+                // A new take is a new document: Save asks where, and never
+                // writes over the file the previous take came from.
+                self.rt.doc.path = None;
+                self.after_new_take();
+                self.rt.set_status(
+                    now,
+                    format!(
+                        "recorded take-{} ({t:.1} s, {contacts} contacts, {style}); not saved yet (Ctrl+Z brings the previous take back)",
+                        self.rt.takes_recorded
+                    ),
+                    false,
+                );
+                self.maybe_resynthesize(true);
+            }
+            Err(e) => self
+                .rt
+                .set_status(now, format!("the take could not be kept: {e}"), true),
+        }
+    }
+
+    pub(super) fn tick_recording(&mut self, now: f64) {
+        let Some(rec) = self.rt.recording.as_mut().and_then(|r| r.recorder.as_mut()) else {
+            return;
+        };
+        let frames = rec.advance(now);
+        if let Some(w) = &self.rt.worker {
+            for (input, target) in frames {
+                w.live_step(input, target);
+            }
+        }
+    }
+
+    pub(super) fn live_frame(&mut self, frame: LiveFrame) {
+        self.rt
+            .live_step_ms
+            .push(frame.step_time.as_secs_f32() * 1000.0);
+        let Some(rec) = &mut self.rt.recording else {
+            return;
+        };
+        let feet = rec
+            .recorder
+            .as_ref()
+            .map_or([None, None], Recorder::feet_down);
+        let Some(live) = &mut rec.live else {
+            return;
+        };
+        let Ok(motion) = Motion::new(
+            "live",
+            live.fps,
+            live.skeleton.clone(),
+            frame.translations,
+            frame.rotations,
+        ) else {
+            return;
+        };
+        live.motion = Arc::new(motion);
+        live.path.push_front(frame.origin);
+        live.path.truncate(MAX_LIVE_PATH);
+        live.scene.path = live.path.iter().copied().collect();
+        // A footprint where each foot lands.
+        let mut world = Vec::new();
+        live.motion.world_transforms(0, &mut world);
+        for (k, foot) in feet.iter().enumerate() {
+            let down = foot.is_some();
+            if down
+                && !live.was_down[k]
+                && let Some(a) = world.get(live.rig.ankles[k])
+            {
+                live.scene.footprints.push(Footprint {
+                    position: Vec3::new(a.translation.x, 0.0, a.translation.z),
+                    yaw: frame.yaw,
+                    foot: k,
+                });
+            }
+            live.was_down[k] = down;
+        }
+        live.shown_scene = Arc::new(live.scene.clone());
+        live.content_id += 1;
+    }
+}
+
+/// A take with no contact and no turn: Record then Stop without walking.
+fn is_empty_take(session: &Session) -> bool {
+    Foot::BOTH.iter().all(|&f| session.contacts(f).is_empty())
+        && session.steering().keys().iter().all(|k| k.yaw_rad == 0.0)
+}
+
+/// The number of the next take: one more than every take named so far in
+/// this run and than the current take's own `take-N` name.
+pub(super) fn next_take_number(recorded: usize, current: &Session) -> usize {
+    let current = current
+        .metadata()
+        .name
+        .strip_prefix("take-")
+        .and_then(|n| n.parse::<usize>().ok())
+        .unwrap_or(0);
+    recorded.max(current) + 1
+}
+
+/// The scene and a standing pose for the live view.
+fn live_view(model: &ModelInfo, content_id: u64) -> Option<LiveView> {
+    let sk = model.skeleton.clone();
+    let translations: Vec<Vec3> = sk.joints().iter().map(|j| j.offset).collect();
+    let rotations = vec![Quat::IDENTITY; sk.len()];
+    let motion = Motion::new("live", model.fps, sk.clone(), translations, rotations).ok()?;
+    let mut scene = Scene::new(&motion, Some(&[vec![false], vec![false]]));
+    scene.footprints.clear();
+    scene.path = vec![Vec3::ZERO];
+    Some(LiveView {
+        skeleton: sk,
+        rig: model.rig.clone(),
+        fps: model.fps,
+        shown_scene: Arc::new(scene.clone()),
+        scene,
+        motion: Arc::new(motion),
+        path: VecDeque::from([Vec3::ZERO]),
+        was_down: [false, false],
+        content_id,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn take_numbers_only_go_up() {
+        let mut s = Session::new(30.0, 2.0).expect("session");
+        assert_eq!(next_take_number(0, &s), 1);
+        s.metadata_mut().name = "take-7".into();
+        assert_eq!(next_take_number(2, &s), 8);
+        assert_eq!(next_take_number(9, &s), 10);
+        s.metadata_mut().name = "my walk".into();
+        assert_eq!(next_take_number(3, &s), 4);
+    }
+
+    #[test]
+    fn an_untouched_take_is_empty() {
+        let s = Session::new(30.0, 2.0).expect("session");
+        assert!(is_empty_take(&s));
+        let walk = fingerwalk_core::generator::generate(
+            &fingerwalk_core::generator::GeneratorParams::walk(),
+        );
+        assert!(!is_empty_take(&walk));
+    }
+}

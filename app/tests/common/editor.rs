@@ -1,0 +1,112 @@
+//! Helpers shared by the editor's kittest tests: a headless editor in a
+//! harness, stepping until the synthesis thread is done, touches on the
+//! pad, where the timeline drew its rows.
+
+use std::time::{Duration, Instant};
+
+use egui::{Event, Pos2, TouchDeviceId, TouchId, TouchPhase, Vec2 as EVec2};
+use egui_kittest::Harness;
+use fingerwalk::editor::timeline::TimelineLayout;
+use fingerwalk::editor::{EditorApp, Launch};
+use fingerwalk_core::generator::{GeneratorParams, generate};
+use fingerwalk_core::session::Session;
+
+pub const STEP_DT: f32 = 1.0 / 30.0;
+
+pub fn harness(session: Option<Session>) -> Harness<'static, EditorApp> {
+    let app = EditorApp::headless(Launch {
+        session,
+        ..Default::default()
+    });
+    Harness::builder()
+        .with_size(EVec2::new(1400.0, 900.0))
+        .with_step_dt(STEP_DT)
+        .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app)
+}
+
+/// Steps (sleeping a little for the synthesis thread) until `done`.
+pub fn step_until(h: &mut Harness<'_, EditorApp>, what: &str, done: impl Fn(&EditorApp) -> bool) {
+    let start = Instant::now();
+    while !done(h.state()) {
+        assert!(
+            start.elapsed() < Duration::from_secs(240),
+            "timed out waiting for {what}"
+        );
+        h.step();
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// A few frames so that every panel has drawn, then where the timeline put
+/// its tracks.
+pub fn drawn_timeline(h: &mut Harness<'_, EditorApp>) -> TimelineLayout {
+    for _ in 0..4 {
+        h.step();
+    }
+    h.state()
+        .rt
+        .timeline
+        .layout
+        .expect("the timeline was drawn")
+}
+
+pub fn walk(seconds: f32) -> Session {
+    generate(&GeneratorParams {
+        duration_secs: seconds,
+        ..GeneratorParams::walk()
+    })
+}
+
+pub fn touch(h: &mut Harness<'_, EditorApp>, id: u64, phase: TouchPhase, pos: Pos2) {
+    h.event(Event::Touch {
+        device_id: TouchDeviceId(7),
+        id: TouchId(id),
+        phase,
+        pos,
+        force: None,
+    });
+    h.step();
+    // Let the live stream keep up, as it would in real time.
+    std::thread::sleep(Duration::from_millis(5));
+}
+
+/// Presses at `from`, moves to `to` in a few steps and releases there.
+pub fn drag(h: &mut Harness<'_, EditorApp>, from: Pos2, to: Pos2) {
+    h.hover_at(from);
+    h.step();
+    h.drag_at(from);
+    h.step();
+    for i in 1..=6 {
+        h.hover_at(from + (to - from) * (i as f32 / 6.0));
+        h.step();
+    }
+    h.drop_at(to);
+    h.step();
+    h.step();
+}
+
+/// The status bar's current message, or "".
+pub fn status_text(h: &Harness<'_, EditorApp>) -> String {
+    h.state()
+        .rt
+        .status
+        .as_ref()
+        .map(|s| s.text.clone())
+        .unwrap_or_default()
+}
+
+/// A scratch folder for one test, empty.
+pub fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("fw-editor-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    dir
+}
+
+/// An editor on `session` whose model is loaded and whose take is
+/// synthesized.
+pub fn synthesized(session: Session) -> Harness<'static, EditorApp> {
+    let mut h = harness(Some(session));
+    step_until(&mut h, "the synthesis", EditorApp::synthesis_is_current);
+    h
+}
