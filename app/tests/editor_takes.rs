@@ -194,3 +194,48 @@ fn home_and_end_go_to_the_ends_of_the_take() {
     h.step();
     assert_eq!(h.state().rt.playback.time_secs, 0.0);
 }
+
+#[test]
+fn a_held_steering_key_is_a_gentle_turn_stored_as_few_keys() {
+    let mut h = loaded();
+    h.get_by_label("Record").click();
+    h.step();
+    h.step();
+    let geo = h.state().rt.pad.geometry.expect("the pad was drawn");
+    // A foot down starts the take; then A is held for 2 s (60 frames).
+    touch(
+        &mut h,
+        1,
+        TouchPhase::Start,
+        geo.screen_from_pad(Vec2::new(-0.01, 0.0)),
+    );
+    let key = |pressed| egui::Event::Key {
+        key: Key::A,
+        physical_key: None,
+        pressed,
+        repeat: false,
+        modifiers: egui::Modifiers::NONE,
+    };
+    h.event(key(true));
+    for _ in 0..60 {
+        h.step();
+    }
+    h.event(key(false));
+    h.step();
+    touch(
+        &mut h,
+        1,
+        TouchPhase::End,
+        geo.screen_from_pad(Vec2::new(-0.01, -0.02)),
+    );
+    h.get_by_label("Stop").click();
+    h.step();
+    let s = h.state().session();
+    let turn = s.facing_at(s.duration_secs()).to_degrees();
+    assert!(
+        (40.0..100.0).contains(&turn),
+        "a 2 s press turned {turn} degrees"
+    );
+    let keys = s.steering().keys().len();
+    assert!(keys <= 8, "{keys} steering keys for one held key");
+}

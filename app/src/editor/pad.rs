@@ -418,7 +418,7 @@ fn draw_pad(ui: &egui::Ui, pad: &PadPanel, view: &PadView<'_>, geo: &PadGeometry
         ))
     } else if !view.has_focus {
         Some((
-            "the window has no keyboard focus: click it to steer with the keys",
+            "no keyboard focus: click to steer with keys",
             Color32::from_rgb(240, 150, 90),
         ))
     } else {

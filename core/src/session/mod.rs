@@ -27,4 +27,4 @@ pub use model::{
     MAX_FPS, MAX_PAD_COORD_M, MAX_PAD_TO_GROUND_SCALE, MAX_STYLE_LEN, MAX_YAW_RAD, Metadata,
     PadSample, Session, SessionParts, TouchEvent, TouchPhase, check_style, time_of_frame,
 };
-pub use steering::{Interpolation, SteeringCurve, SteeringKey, facing_at_keys};
+pub use steering::{Interpolation, SteeringCurve, SteeringKey, facing_at_keys, thin_keys};

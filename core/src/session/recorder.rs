@@ -44,6 +44,9 @@ pub const STEER_RAD_PER_PAD_M: f32 = 15.0;
 const KEY_EVERY_FRAMES: usize = 3;
 /// Yaw changes smaller than this (radians) write no key.
 const KEY_EPSILON_RAD: f32 = 1e-3;
+/// A finished take keeps only the steering keys needed to stay within
+/// this of the recorded curve (half a degree: no visible difference).
+pub const KEY_THIN_TOLERANCE_RAD: f32 = 0.5 * std::f32::consts::PI / 180.0;
 
 /// Settings of one recording.
 #[derive(Clone, Debug, PartialEq)]
@@ -332,6 +335,7 @@ impl Recorder {
         let [left, right] = self.closed;
         let mut keys = self.keys;
         keys.retain(|k| k.time_secs <= t);
+        let keys = super::steering::thin_keys(&keys, KEY_THIN_TOLERANCE_RAD, 1.0 / fps);
         let parts = SessionParts {
             fps,
             duration_secs: t,

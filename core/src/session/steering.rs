@@ -107,6 +107,46 @@ pub fn facing_at_keys(keys: &[SteeringKey], t: f32) -> f32 {
     }
 }
 
+/// Fewer keys for the same curve: drops every key whose removal keeps the
+/// curve within `tolerance_rad` of the original at every `step_secs` (a
+/// frame) and at every original key. A held steering key or a slow swipe
+/// records a key every few frames; this leaves the few a user would set
+/// by hand, on the same smooth curve. The first and last keys stay.
+pub fn thin_keys(keys: &[SteeringKey], tolerance_rad: f32, step_secs: f32) -> Vec<SteeringKey> {
+    let mut out = keys.to_vec();
+    if out.len() < 3 || !(step_secs > 0.0) {
+        return out;
+    }
+    let mut j = 1;
+    while j + 1 < out.len() {
+        let mut without = out.clone();
+        without.remove(j);
+        // A key shapes the segments up to two keys either side (PCHIP
+        // tangents use the neighbours): check that span.
+        let from = out[j.saturating_sub(2)].time_secs;
+        let to = out[(j + 2).min(out.len() - 1)].time_secs;
+        let mut times: Vec<f32> = keys
+            .iter()
+            .map(|k| k.time_secs)
+            .filter(|t| (from..=to).contains(t))
+            .collect();
+        let mut t = from;
+        while t < to {
+            times.push(t);
+            t += step_secs;
+        }
+        let fits = times.iter().all(|&t| {
+            (facing_at_keys(&without, t) - facing_at_keys(keys, t)).abs() <= tolerance_rad
+        });
+        if fits {
+            out = without;
+        } else {
+            j += 1;
+        }
+    }
+    out
+}
+
 /// Slope of the segment from key `i` to key `i + 1`.
 fn secant(keys: &[SteeringKey], i: usize) -> f32 {
     let (a, b) = (keys[i], keys[i + 1]);
@@ -135,4 +175,44 @@ fn pchip_tangent(keys: &[SteeringKey], i: usize) -> f32 {
     let w1 = 2.0 * h1 + h0;
     let w2 = h1 + 2.0 * h0;
     (w1 + w2) / (w1 / d0 + w2 / d1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn thinning_keeps_the_curve_within_the_tolerance() {
+        // A key every 3 frames of a smooth 60 degree turn over 2 s.
+        let keys: Vec<SteeringKey> = (0..=20)
+            .map(|i| {
+                let t = i as f32 * 0.1;
+                let u = t / 2.0;
+                let yaw = (std::f32::consts::PI / 3.0) * (3.0 * u * u - 2.0 * u * u * u);
+                SteeringKey::new(t, yaw, Interpolation::Smooth)
+            })
+            .collect();
+        let tol = 0.5f32.to_radians();
+        let thin = thin_keys(&keys, tol, 1.0 / 30.0);
+        assert!(
+            thin.len() <= 6,
+            "{} keys left of {}",
+            thin.len(),
+            keys.len()
+        );
+        assert_eq!(thin.first(), keys.first());
+        assert_eq!(thin.last(), keys.last());
+        for i in 0..=200 {
+            let t = i as f32 * 0.01;
+            let d = (facing_at_keys(&thin, t) - facing_at_keys(&keys, t)).abs();
+            assert!(d <= tol + 1e-4, "{d} rad off at {t} s");
+        }
+        // A sharp corner keeps its keys.
+        let corner = [
+            SteeringKey::new(0.0, 0.0, Interpolation::Linear),
+            SteeringKey::new(1.0, 0.0, Interpolation::Linear),
+            SteeringKey::new(1.1, 1.0, Interpolation::Linear),
+        ];
+        assert_eq!(thin_keys(&corner, tol, 1.0 / 30.0).len(), 3);
+    }
 }
