@@ -239,3 +239,36 @@ fn a_held_steering_key_is_a_gentle_turn_stored_as_few_keys() {
     let keys = s.steering().keys().len();
     assert!(keys <= 8, "{keys} steering keys for one held key");
 }
+
+#[test]
+fn the_trim_handles_cut_the_take_and_undo_brings_it_back() {
+    let mut h = loaded();
+    let layout = common::editor::drawn_timeline(&mut h);
+    let before = h.state().session().clone();
+    let d = before.duration_secs();
+    let y = layout.ruler.center().y;
+    let x_end = layout.map.x_from_time(d);
+    let one_sec = layout.map.x_from_time(1.0) - layout.map.x_from_time(0.0);
+    common::editor::drag(&mut h, egui::pos2(x_end, y), egui::pos2(x_end - one_sec, y));
+    let after = h.state().session().duration_secs();
+    assert!(
+        (after - (d - 1.0)).abs() <= 2.0 / 30.0,
+        "{d} s trimmed to {after} s"
+    );
+    // The start handle: the take starts later, at time 0 again.
+    let layout = common::editor::drawn_timeline(&mut h);
+    let x0 = layout.map.x_from_time(0.0);
+    let half = 0.5 * (layout.map.x_from_time(1.0) - x0);
+    common::editor::drag(&mut h, egui::pos2(x0, y), egui::pos2(x0 + half, y));
+    let trimmed = h.state().session().duration_secs();
+    assert!(
+        (trimmed - (after - 0.5)).abs() <= 2.0 / 30.0,
+        "{after} s trimmed to {trimmed} s"
+    );
+    // Each trim is one undo step.
+    h.key_press_modifiers(egui::Modifiers::COMMAND, Key::Z);
+    h.step();
+    h.key_press_modifiers(egui::Modifiers::COMMAND, Key::Z);
+    h.step();
+    assert_eq!(h.state().session(), &before);
+}

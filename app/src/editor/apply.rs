@@ -9,7 +9,7 @@ use std::sync::Arc;
 use fingerwalk_core::cycle::RootMode;
 use fingerwalk_core::features;
 use fingerwalk_core::mocap_session::session_from_motion;
-use fingerwalk_core::session::{Edit, Session};
+use fingerwalk_core::session::{Edit, Session, trim};
 use fingerwalk_exporters::render::Scene;
 
 use super::app::{EditorApp, NEW_TAKE_SECS, Pending, ReferenceClip, TakeView};
@@ -128,6 +128,30 @@ impl EditorApp {
                 }
             }
             Command::SessionFromReference => self.session_from_reference(now),
+            Command::Trim {
+                start_secs,
+                end_secs,
+            } => {
+                if recording {
+                    return;
+                }
+                match trim::trimmed(rt.doc.session(), start_secs, end_secs) {
+                    Ok(s) => {
+                        let d = s.duration_secs();
+                        rt.doc.replace_session(s);
+                        rt.selection = None;
+                        let t = (rt.playback.time_secs - start_secs).clamp(0.0, d);
+                        rt.playback.seek(t, d);
+                        rt.timeline.fit_pending = true;
+                        rt.set_status(
+                            now,
+                            format!("trimmed the take to {d:.2} s (Ctrl+Z undoes it)"),
+                            false,
+                        );
+                    }
+                    Err(e) => rt.set_status(now, format!("cannot trim: {e}"), true),
+                }
+            }
             Command::Quit => {
                 if rt.doc.is_dirty() {
                     rt.pending = Some(Pending::Quit);

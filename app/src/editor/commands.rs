@@ -114,6 +114,13 @@ pub enum Command {
     AnswerRecover(RecoverAnswer),
     Set(Toggle, bool),
 
+    /// Cut the take to this range (the timeline's trim handles): one undo
+    /// step, time 0 moves to `start_secs`.
+    Trim {
+        start_secs: f32,
+        end_secs: f32,
+    },
+
     /// The walk cycle's region (None: no loop).
     SetLoopRegion(Option<Window>),
     /// Choose the best loop of the take again.

@@ -19,6 +19,7 @@ mod model;
 pub mod pauses;
 pub mod recorder;
 mod steering;
+pub mod trim;
 
 pub use edit::{ContactEdge, Edit, EditRefused, Editor, FootPositionChange};
 pub use json::{FILE_EXTENSION, FORMAT, VERSION};

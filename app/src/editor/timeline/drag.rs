@@ -28,6 +28,12 @@ pub enum DragKind {
         orig_time: f32,
         orig_yaw: f32,
     },
+    /// A trim handle (`end`: the take's end, else its start), with the
+    /// kept range at the press.
+    Trim {
+        end: bool,
+        orig: (f32, f32),
+    },
     /// The walk-cycle loop region: a grip and the frame it stood on.
     Loop {
         grip: RegionGrip,
@@ -155,6 +161,27 @@ pub fn key_edit(
     )
 }
 
+/// The range a drag of a trim handle by `dt_secs` keeps: the dragged end
+/// moves, snapped to frames, inside the take, and at least two frames from
+/// the other end.
+pub fn trim_range(
+    end: bool,
+    orig: (f32, f32),
+    dt_secs: f32,
+    fps: f32,
+    duration_secs: f32,
+) -> (f32, f32) {
+    let (a, b) = orig;
+    let min = 2.0 / fps;
+    if end {
+        let want = snap_to_frame(b + dt_secs, fps);
+        (a, want.clamp((a + min).min(duration_secs), duration_secs))
+    } else {
+        let want = snap_to_frame(a + dt_secs, fps);
+        (want.clamp(0.0, (b - min).max(0.0)), b)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use fingerwalk_core::session::Interpolation;
@@ -231,6 +258,16 @@ mod tests {
             Some(Edit::ResizeContact { time_secs, .. }) => assert_eq!(time_secs, 0.0),
             other => panic!("{other:?}"),
         }
+    }
+
+    #[test]
+    fn a_trim_handle_snaps_and_keeps_two_frames() {
+        assert_eq!(trim_range(true, (0.0, 4.0), -1.04, 10.0, 4.0), (0.0, 3.0));
+        assert_eq!(trim_range(true, (0.0, 4.0), 3.0, 10.0, 4.0), (0.0, 4.0));
+        assert_eq!(trim_range(false, (0.0, 4.0), 1.26, 10.0, 4.0), (1.3, 4.0));
+        let (a, b) = trim_range(false, (0.0, 1.0), 5.0, 10.0, 4.0);
+        assert!((b - a - 0.2).abs() < 1e-5, "{a}..{b}");
+        assert_eq!(trim_range(false, (1.0, 4.0), -3.0, 10.0, 4.0), (0.0, 4.0));
     }
 
     #[test]

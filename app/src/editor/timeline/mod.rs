@@ -93,6 +93,8 @@ pub struct TimelineState {
     /// Fit the whole take on the next frame (new take, "Fit" button).
     pub fit_pending: bool,
     drag: Option<Drag>,
+    /// The range a trim drag would keep (shown shaded until release).
+    pub trim_preview: Option<(f32, f32)>,
     /// Last frame's layout (tests and the smoke run aim at it).
     pub layout: Option<TimelineLayout>,
 }
@@ -252,6 +254,9 @@ pub fn timeline_ui(
         input.recording.is_none(),
         &mut cmds,
     );
+    if input.recording.is_none() {
+        trim_ui(ui, state, &layout, fps, duration, &mut cmds);
+    }
 
     if let Some(rec) = &input.recording {
         for foot in Foot::BOTH {
@@ -441,5 +446,100 @@ fn ruler_ui(
     {
         let t = snap_to_frame(map.time_from_x(p.x), fps).clamp(0.0, duration);
         cmds.push(Command::Seek(t));
+    }
+}
+
+/// The trim handles at the take's start and end, on the ruler: dragging one
+/// shades what would be cut; the release trims the take (one undo step).
+fn trim_ui(
+    ui: &mut egui::Ui,
+    state: &mut TimelineState,
+    layout: &TimelineLayout,
+    fps: f32,
+    duration: f32,
+    cmds: &mut Vec<Command>,
+) {
+    let map = layout.map;
+    let (a, b) = state.trim_preview.unwrap_or((0.0, duration));
+    let full = Rect::from_min_max(
+        layout.ruler.min,
+        Pos2::new(layout.ruler.max.x, layout.style.max.y),
+    );
+    let painter = ui.painter_at(full);
+    for (end, t) in [(false, a), (true, b)] {
+        let x = map.x_from_time(t);
+        let grip = Rect::from_center_size(
+            Pos2::new(x, layout.ruler.center().y),
+            EVec2::new(10.0, layout.ruler.height()),
+        );
+        let resp = ui.interact(grip, ids::trim_grip(end), Sense::drag());
+        if resp.hovered() || resp.dragged() {
+            ui.ctx().set_cursor_icon(egui::CursorIcon::ResizeHorizontal);
+        }
+        if resp.drag_started() {
+            let press = ui
+                .input(|i| i.pointer.press_origin())
+                .unwrap_or(grip.center());
+            state.drag = Some(Drag {
+                kind: drag::DragKind::Trim {
+                    end,
+                    orig: (0.0, duration),
+                },
+                press,
+            });
+            state.trim_preview = Some((0.0, duration));
+        }
+        if let Some(Drag {
+            kind: drag::DragKind::Trim { end: held, orig },
+            press,
+        }) = state.drag
+            && held == end
+            && resp.dragged()
+            && let Some(p) = resp.interact_pointer_pos()
+        {
+            let dt = map.secs_from_px(p.x - press.x);
+            state.trim_preview = Some(drag::trim_range(end, orig, dt, fps, duration));
+        }
+        if resp.drag_stopped() {
+            state.drag = None;
+            if let Some((a, b)) = state.trim_preview.take()
+                && (a > 0.0 || b < duration)
+            {
+                cmds.push(Command::Trim {
+                    start_secs: a,
+                    end_secs: b,
+                });
+            }
+        }
+        let col = Color32::from_rgb(230, 230, 240);
+        painter.add(egui::Shape::convex_polygon(
+            if end {
+                vec![
+                    Pos2::new(x, layout.ruler.min.y),
+                    Pos2::new(x, layout.ruler.max.y),
+                    Pos2::new(x - 6.0, layout.ruler.max.y),
+                ]
+            } else {
+                vec![
+                    Pos2::new(x, layout.ruler.min.y),
+                    Pos2::new(x, layout.ruler.max.y),
+                    Pos2::new(x + 6.0, layout.ruler.max.y),
+                ]
+            },
+            col,
+            Stroke::NONE,
+        ));
+    }
+    // What the trim would cut, shaded.
+    if let Some((a, b)) = state.trim_preview {
+        for (from, to) in [(0.0, a), (b, duration)] {
+            if to > from {
+                let r = Rect::from_min_max(
+                    Pos2::new(map.x_from_time(from), layout.ruler.min.y),
+                    Pos2::new(map.x_from_time(to), layout.style.max.y),
+                );
+                painter.rect_filled(r, 0.0, Color32::from_rgba_unmultiplied(200, 60, 60, 70));
+            }
+        }
     }
 }
