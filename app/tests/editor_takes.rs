@@ -272,3 +272,41 @@ fn the_trim_handles_cut_the_take_and_undo_brings_it_back() {
     h.step();
     assert_eq!(h.state().session(), &before);
 }
+
+#[test]
+fn the_export_dialog_shows_its_path_and_asks_before_replacing() {
+    let mut h = harness(Some(walk(2.0)));
+    step_until(&mut h, "the synthesis", EditorApp::synthesis_is_current);
+    let dir = scratch("export-replace");
+    let out = dir.join("take.glb");
+    std::fs::write(&out, "keep me").expect("write");
+    h.state_mut().export_settings.path = out.to_string_lossy().into_owned();
+    h.get_by_label("Export...").click();
+    h.step();
+    h.step();
+    let _ = h.get_by_label_contains(&format!("writes {}", out.display()));
+    h.get_by_role_and_label(egui::accesskit::Role::Button, "Export")
+        .click();
+    h.step();
+    h.step();
+    let _ = h.get_by_label_contains("exists. Replace it?");
+    h.get_by_label("Cancel").click();
+    h.step();
+    h.step();
+    assert_eq!(
+        std::fs::read_to_string(&out).ok().as_deref(),
+        Some("keep me")
+    );
+    h.get_by_role_and_label(egui::accesskit::Role::Button, "Export")
+        .click();
+    h.step();
+    h.step();
+    h.get_by_label("Replace").click();
+    h.step();
+    step_until(&mut h, "the export", |a| a.rt.export.result.is_some());
+    assert!(
+        fingerwalk_exporters::gltf_reader::read_file(&out).is_ok(),
+        "replaced by the export"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -93,6 +93,20 @@ pub struct ExportDialog {
     job: Option<ExportJob>,
     /// The last export's outcome: Ok(message) or Err(message).
     pub result: Option<Result<String, String>>,
+    /// Export was pressed and this file (or frames folder) exists: the
+    /// dialog asks before replacing it.
+    pub confirm_replace: Option<PathBuf>,
+}
+
+/// The file (or, for PNG frames, the folder) the settings write, as an
+/// absolute path: what the dialog shows and asks about.
+pub fn target_path(s: &ExportSettings) -> PathBuf {
+    let out = s.format.output_path(Path::new(s.path.trim()));
+    if out.is_absolute() {
+        out
+    } else {
+        std::env::current_dir().map_or(out.clone(), |d| d.join(&out))
+    }
 }
 
 impl ExportDialog {
@@ -277,7 +291,10 @@ pub fn export_dialog_ui(
                     } else {
                         "File"
                     });
-                    ui.add(egui::TextEdit::singleline(&mut settings.path).desired_width(320.0));
+                    ui.vertical(|ui| {
+                        ui.add(egui::TextEdit::singleline(&mut settings.path).desired_width(320.0));
+                        ui.weak(format!("writes {}", target_path(settings).display()));
+                    });
                     ui.end_row();
                     ui.label("Frames");
                     ui.horizontal(|ui| {
@@ -398,11 +415,37 @@ pub fn export_dialog_ui(
                 None => {}
             }
             let can = source.is_some() && dlg.job.is_none();
-            let button = ui.add_enabled(can, egui::Button::new("Export"));
-            if source.is_none() {
-                ui.weak("nothing to export yet (synthesis has not finished)");
+            let target = target_path(settings);
+            if dlg.confirm_replace.as_ref().is_some_and(|p| *p != target) {
+                dlg.confirm_replace = None;
             }
-            start = button.clicked();
+            if let Some(p) = dlg.confirm_replace.clone() {
+                ui.colored_label(
+                    egui::Color32::from_rgb(240, 170, 80),
+                    format!("{} exists. Replace it?", p.display()),
+                );
+                ui.horizontal(|ui| {
+                    if ui.button("Replace").clicked() {
+                        dlg.confirm_replace = None;
+                        start = true;
+                    }
+                    if ui.button("Cancel").clicked() {
+                        dlg.confirm_replace = None;
+                    }
+                });
+            } else {
+                let button = ui.add_enabled(can, egui::Button::new("Export"));
+                if source.is_none() {
+                    ui.weak("nothing to export yet (synthesis has not finished)");
+                }
+                if button.clicked() {
+                    if target.exists() {
+                        dlg.confirm_replace = Some(target);
+                    } else {
+                        start = true;
+                    }
+                }
+            }
         });
     dlg.open = open;
     if start && let Some(src) = source {

@@ -49,7 +49,15 @@ pub fn inspector_ui(
                 ui.label("(the selected contact is gone)");
                 return cmds;
             };
-            ui.label(format!("{foot} foot contact {id}"));
+            // Numbered per foot in time order, as the timeline shows them
+            // ("left step 3"), not by the internal id.
+            let step = session
+                .contacts(foot)
+                .iter()
+                .position(|x| x.id == id)
+                .map_or(0, |i| i + 1);
+            ui.label(format!("{foot} step {step}"))
+                .on_hover_text(format!("contact id {id}"));
             egui::Grid::new("inspector-contact")
                 .num_columns(2)
                 .show(ui, |ui| {
