@@ -114,7 +114,7 @@ pub fn facing_at_keys(keys: &[SteeringKey], t: f32) -> f32 {
 /// by hand, on the same smooth curve. The first and last keys stay.
 pub fn thin_keys(keys: &[SteeringKey], tolerance_rad: f32, step_secs: f32) -> Vec<SteeringKey> {
     let mut out = keys.to_vec();
-    if out.len() < 3 || !(step_secs > 0.0) {
+    if out.len() < 3 || step_secs.is_nan() || step_secs <= 0.0 {
         return out;
     }
     let mut j = 1;
