@@ -86,13 +86,14 @@ fn trainer_smoke_test() {
         serde_json::from_slice(&std::fs::read(out.join("check.json")).expect("check.json"))
             .expect("json");
     let mut worst = 0f32;
+    let mut nets = model.raw_networks().expect("run states");
     for fr in check["frames"].as_array().expect("frames") {
         let (mv, p) = (&fr["movement"], &fr["pose"]);
-        let (rd, h) = model
+        let (rd, h) = nets
             .run_movement(&f32s(&mv["x"]), &f32s(&mv["h"]))
             .expect("movement");
         let want_m = [f32s(&mv["root_delta"]), f32s(&mv["h_out"])].concat();
-        let [s, hg, w] = model
+        let [s, hg, w] = nets
             .run_pose(&f32s(&p["x_gate"]), &f32s(&p["h"]), &f32s(&p["x"]))
             .expect("pose");
         let want_p = [f32s(&p["state"]), f32s(&p["h_out"]), f32s(&p["weights"])].concat();

@@ -23,20 +23,21 @@ fn main() {
     let x_p: Vec<f32> = (0..px)
         .map(|i| ((i * 1299709) % 17) as f32 * 0.1 - 0.8)
         .collect();
+    let mut nets = model.raw_networks().expect("run states");
     let mut h_m = vec![0.0; mh];
     let mut h_g = vec![0.0; gh];
     let frames = 3000;
     for _ in 0..200 {
-        h_m = model.run_movement(&x_m, &h_m).expect("movement").1;
-        h_g = model.run_pose(&x_g, &h_g, &x_p).expect("pose")[1].clone();
+        h_m = nets.run_movement(&x_m, &h_m).expect("movement").1;
+        h_g = nets.run_pose(&x_g, &h_g, &x_p).expect("pose")[1].clone();
     }
     let t0 = Instant::now();
     for _ in 0..frames {
-        h_m = model.run_movement(&x_m, &h_m).expect("movement").1;
+        h_m = nets.run_movement(&x_m, &h_m).expect("movement").1;
     }
     let t1 = Instant::now();
     for _ in 0..frames {
-        h_g = model.run_pose(&x_g, &h_g, &x_p).expect("pose")[1].clone();
+        h_g = nets.run_pose(&x_g, &h_g, &x_p).expect("pose")[1].clone();
     }
     let t2 = Instant::now();
     let m_us = (t1 - t0).as_secs_f64() / frames as f64 * 1e6;
@@ -59,6 +60,55 @@ fn main() {
         "60 s take: {} frames in {secs:.3} s ({:.1} us/frame, foot lock included)",
         r.cleaned.frame_count(),
         secs * 1e6 / r.cleaned.frame_count() as f64
+    );
+    // An edit in the middle of the take, re-synthesized through the cache
+    // (the editor's path): the networks re-run from the last kept state
+    // before the edit; posing and the foot lock run over the whole take.
+    let mut cache = synth::SynthCache::default();
+    cache
+        .synthesize(&model, &synth::SynthRequest::new(&session))
+        .expect("synth");
+    let mut edit_ms = Vec::new();
+    for k in 0..5 {
+        let id = session
+            .contacts(fingerwalk_core::session::Foot::Left)
+            .iter()
+            .min_by(|a, b| {
+                (a.start_secs - 30.0)
+                    .abs()
+                    .total_cmp(&(b.start_secs - 30.0).abs())
+            })
+            .map(|c| c.id)
+            .expect("a contact");
+        let mut editor = fingerwalk_core::session::Editor::new(session.clone());
+        let delta = if k % 2 == 0 { 2.0 } else { -2.0 } / 30.0;
+        editor
+            .apply(fingerwalk_core::session::Edit::MoveContact {
+                id,
+                delta_secs: delta,
+            })
+            .expect("edit");
+        let edited = editor.session().clone();
+        let t = Instant::now();
+        cache
+            .synthesize(&model, &synth::SynthRequest::new(&edited))
+            .expect("synth");
+        edit_ms.push(t.elapsed().as_secs_f64() * 1000.0);
+        let steps = cache.last_steps;
+        if k == 0 {
+            println!(
+                "edit in the middle of the 60 s take: {steps} of {} network steps re-run",
+                r.cleaned.frame_count() - 1
+            );
+        }
+    }
+    edit_ms.sort_by(f64::total_cmp);
+    println!(
+        "edit in the middle of the 60 s take: result in {:.1} ms (median of 5, min {:.1}, max {:.1}; full re-synthesis {:.0} ms)",
+        edit_ms[2],
+        edit_ms[0],
+        edit_ms[4],
+        secs * 1000.0
     );
     println!(
         "{{\"tract_us_per_frame\": {{\"movement\": {m_us:.2}, \"pose\": {p_us:.2}, \"both\": {:.2}}}}}",

@@ -42,11 +42,12 @@ fn tract_matches_pytorch_on_the_recorded_frames() {
             .collect()
     };
     let mut worst = 0f32;
+    let mut nets = m.raw_networks().expect("run states");
     let frames = check["frames"].as_array().expect("frames");
     assert!(!frames.is_empty());
     for fr in frames {
         let mv = &fr["movement"];
-        let (rd, h) = m
+        let (rd, h) = nets
             .run_movement(&f32s(&mv["x"]), &f32s(&mv["h"]))
             .expect("movement runs");
         for (a, b) in rd
@@ -57,7 +58,7 @@ fn tract_matches_pytorch_on_the_recorded_frames() {
             worst = worst.max((a - b).abs());
         }
         let p = &fr["pose"];
-        let [s, h, w] = m
+        let [s, h, w] = nets
             .run_pose(&f32s(&p["x_gate"]), &f32s(&p["h"]), &f32s(&p["x"]))
             .expect("pose runs");
         let want: Vec<f32> = [f32s(&p["state"]), f32s(&p["h_out"]), f32s(&p["weights"])].concat();

@@ -260,12 +260,12 @@ pub fn export_dialog_ui(
     }
     let mut open = dlg.open;
     let mut start = false;
-    egui::Window::new("Export")
+    egui::Window::new(super::ids::EXPORT_WINDOW)
         .open(&mut open)
         .collapsible(false)
         .resizable(false)
         .show(ctx, |ui| {
-            egui::Grid::new("export-grid")
+            egui::Grid::new(super::ids::EXPORT_GRID)
                 .num_columns(2)
                 .show(ui, |ui| {
                     ui.label("Format");

@@ -14,6 +14,15 @@ pub const TIMELINE_PANEL: &str = "timeline";
 pub const PAD_PANEL: &str = "pad";
 pub const INSPECTOR_PANEL: &str = "inspector";
 
+/// Grids (egui's `id_salt`).
+pub const INSPECTOR_CONTACT_GRID: &str = "inspector-contact";
+pub const INSPECTOR_KEY_GRID: &str = "inspector-key";
+pub const INSPECTOR_TAKE_GRID: &str = "inspector-take";
+pub const EXPORT_GRID: &str = "export-grid";
+
+/// The export window (its title is its id).
+pub const EXPORT_WINDOW: &str = "Export";
+
 /// Combo boxes (egui's `id_salt`).
 pub const STYLE_COMBO: &str = "timeline-style";
 pub const INTERPOLATION_COMBO: &str = "inspector-interp";

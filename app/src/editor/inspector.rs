@@ -58,7 +58,7 @@ pub fn inspector_ui(
                 .map_or(0, |i| i + 1);
             ui.label(format!("{foot} step {step}"))
                 .on_hover_text(format!("contact id {id}"));
-            egui::Grid::new("inspector-contact")
+            egui::Grid::new(super::ids::INSPECTOR_CONTACT_GRID)
                 .num_columns(2)
                 .show(ui, |ui| {
                     let mut start = c.start_secs;
@@ -118,7 +118,7 @@ pub fn inspector_ui(
             ui.label(format!("steering key {index}"));
             let mut t = k.time_secs;
             let mut deg = k.yaw_rad.to_degrees();
-            egui::Grid::new("inspector-key")
+            egui::Grid::new(super::ids::INSPECTOR_KEY_GRID)
                 .num_columns(2)
                 .show(ui, |ui| {
                     ui.label("time");
@@ -158,7 +158,7 @@ pub fn inspector_ui(
             }
         }
         None => {
-            egui::Grid::new("inspector-take")
+            egui::Grid::new(super::ids::INSPECTOR_TAKE_GRID)
                 .num_columns(2)
                 .show(ui, |ui| {
                     let name = &session.metadata().name;

@@ -13,7 +13,7 @@ use fingerwalk_core::features::InputFrame;
 use fingerwalk_core::rig::Rig;
 use fingerwalk_core::session::Session;
 use fingerwalk_core::session::pauses::LivePauses;
-use fingerwalk_core::synth::{self, Model, Stream, SynthError, SynthRequest};
+use fingerwalk_core::synth::{Model, Stream, SynthCache, SynthError, SynthRequest};
 use fingerwalk_core::{Motion, Quat, Skeleton, Vec3};
 
 /// What the UI needs to know about the loaded model.
@@ -171,6 +171,9 @@ impl SynthWorker {
 
 fn worker_loop(model: Model, jobs: &Receiver<Job>, latest: &AtomicU64, send: &dyn Fn(Reply)) {
     let mut pending: Option<Job> = None;
+    // The last take's frames and stream states: an edit re-runs the
+    // networks only from just before what it changed.
+    let mut cache = SynthCache::default();
     loop {
         let job = match pending.take() {
             Some(j) => j,
@@ -184,7 +187,9 @@ fn worker_loop(model: Model, jobs: &Receiver<Job>, latest: &AtomicU64, send: &dy
                 if latest.load(Ordering::SeqCst) != revision {
                     continue;
                 }
-                if let Some(result) = whole_take(&model, &session, revision, latest, send) {
+                if let Some(result) =
+                    whole_take(&model, &mut cache, &session, revision, latest, send)
+                {
                     send(Reply::Done { revision, result });
                 }
             }
@@ -259,10 +264,12 @@ fn live(
     }
 }
 
-/// The whole take through [`synth::synthesize`], reporting
-/// progress and giving up (None) when a newer request superseded this one.
+/// The whole take through the synthesis cache (what the last take made is
+/// reused up to the first step the edit changed), reporting progress and
+/// giving up (None) when a newer request superseded this one.
 fn whole_take(
     model: &Model,
+    cache: &mut SynthCache,
     session: &Session,
     revision: u64,
     latest: &AtomicU64,
@@ -282,7 +289,7 @@ fn whole_take(
         }
         true
     };
-    match synth::synthesize(model, &SynthRequest::new(session).progress(&progress)) {
+    match cache.synthesize(model, &SynthRequest::new(session).progress(&progress)) {
         Ok(r) => {
             let contacts =
                 [0, 1].map(|k| r.inputs.iter().map(|f| f.contact[k]).collect::<Vec<bool>>());

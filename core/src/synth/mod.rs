@@ -4,25 +4,26 @@
 //! are posed on the model's skeleton (bone lengths exact), and an optional
 //! foot-lock clean-up holds planted feet in place.
 
+mod cache;
 mod footlock;
 pub mod inputs;
 mod model;
 mod onnx;
 mod stream;
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use glam::{Quat, Vec3};
 
+pub use cache::{CHECKPOINT_FRAMES, SynthCache};
 pub use footlock::{BLEND_FRAMES, foot_lock};
 pub use model::{
-    CONTACT_DIM, CheckedMeta, MetaShapes, Model, ModelError, ModelFiles, ModelMeta, TARGET_DIM,
-    builtin_files,
+    CONTACT_DIM, CheckedMeta, MetaShapes, Model, ModelError, ModelFiles, ModelMeta, RawNetworks,
+    TARGET_DIM, builtin_files,
 };
-pub use stream::{Stream, SynthFrame};
+pub use stream::{Stream, StreamState, SynthFrame};
 
 use crate::features::InputFrame;
-use crate::mocap_session::session_inputs;
 use crate::session::Session;
 use crate::{Motion, Rigid};
 
@@ -203,77 +204,13 @@ impl std::fmt::Debug for SynthRequest<'_> {
     }
 }
 
-/// Synthesizes a whole take: the one entry point (the CLI, the editor's
-/// background re-synthesis, batch and eval all call it). The model is
-/// only read, so threads may share it, each call with its own stream.
+/// Synthesizes a whole take: the one entry point (the CLI, batch and eval
+/// call it; the editor's background re-synthesis calls the same through a
+/// [`SynthCache`] it keeps, so that an edit re-runs only what it changed).
+/// The model is only read, so threads may share it, each call with its own
+/// stream.
 pub fn synthesize(model: &Model, request: &SynthRequest<'_>) -> Result<Synthesis, SynthError> {
-    let start = Instant::now();
-    let session = request.session;
-    if (session.fps() - model.meta.fps).abs() > 1e-3 {
-        return Err(SynthError::Fps {
-            session: session.fps(),
-            model: model.meta.fps,
-        });
-    }
-    let style = model.session_style(session)?;
-    let inputs = session_inputs(session);
-    let n = inputs.len();
-    if n < 2 {
-        return Err(SynthError::TooShort(n));
-    }
-    let name = if session.metadata().name.is_empty() {
-        "take".to_string()
-    } else {
-        session.metadata().name.clone()
-    };
-    let frames = run_stream(model, &inputs, style, request.start, request.progress)?;
-    let raw = motion_from_frames(model, &frames, &name, model.meta.fps);
-    let network_time = start.elapsed();
-    let cleaned = if request.options.foot_lock {
-        let contacts = [0, 1].map(|k| inputs.iter().map(|f| f.contact[k]).collect());
-        foot_lock(&raw, &model.rig, &contacts).map_err(SynthError::FootLock)?
-    } else {
-        raw.clone()
-    };
-    Ok(Synthesis {
-        raw,
-        cleaned,
-        inputs,
-        network_time,
-        total_time: start.elapsed(),
-    })
-}
-
-/// Runs one stream over prepared inputs: every frame, the first being the
-/// start.
-fn run_stream(
-    model: &Model,
-    inputs: &[InputFrame],
-    style: usize,
-    start_from: Option<&Start>,
-    progress: Option<Progress<'_>>,
-) -> Result<Vec<SynthFrame>, SynthError> {
-    let n = inputs.len();
-    let lookahead = model.meta.lookahead_frames;
-    let mut frames = Vec::with_capacity(n);
-    let mut stream = Stream::new(model, style, inputs[0].target_yaw)?;
-    if let Some(s) = start_from {
-        stream = stream.with_start(&s.state, s.root_delta)?;
-    }
-    frames.push(stream.current().clone());
-    for i in 0..n - 1 {
-        if progress.is_some_and(|p| !p(i, n)) {
-            return Err(SynthError::Cancelled);
-        }
-        let f = stream
-            .step(&inputs[i + 1], target_ahead(inputs, i, lookahead))
-            .map_err(|message| SynthError::Network {
-                frame: i + 1,
-                message,
-            })?;
-        frames.push(f.clone());
-    }
-    Ok(frames)
+    SynthCache::default().synthesize(model, request)
 }
 
 /// Poses synthesized frames on the model's skeleton.

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use glam::Vec3;
 use serde::Deserialize;
 
-use super::onnx::Network;
+use super::onnx::{NetState, Network};
 use crate::features::FEATURE_VERSION;
 use crate::pose::StateLayout;
 use crate::rig::Rig;
@@ -300,6 +300,35 @@ impl ModelMeta {
     }
 }
 
+/// The two networks called one at a time, with their own run states.
+#[derive(Debug)]
+pub struct RawNetworks {
+    movement: NetState,
+    pose: NetState,
+}
+
+impl RawNetworks {
+    /// One call of the movement network: `(root_delta, h_out)`.
+    pub fn run_movement(&mut self, x: &[f32], h: &[f32]) -> Result<(Vec<f32>, Vec<f32>), String> {
+        let mut out = [Vec::new(), Vec::new()];
+        self.movement.run(&[x, h], &mut out)?;
+        let [a, b] = out;
+        Ok((a, b))
+    }
+
+    /// One call of the pose network: `(state, h_out, weights)`.
+    pub fn run_pose(
+        &mut self,
+        x_gate: &[f32],
+        h: &[f32],
+        x: &[f32],
+    ) -> Result<[Vec<f32>; 3], String> {
+        let mut out = [Vec::new(), Vec::new(), Vec::new()];
+        self.pose.run(&[x_gate, h, x], &mut out)?;
+        Ok(out)
+    }
+}
+
 /// A loaded, checked model, ready to run.
 #[derive(Debug)]
 pub struct Model {
@@ -336,20 +365,13 @@ impl Model {
         }
     }
 
-    /// One raw call of the movement network (for checks against PyTorch):
-    /// `(root_delta, h_out)`.
-    pub fn run_movement(&self, x: &[f32], h: &[f32]) -> Result<(Vec<f32>, Vec<f32>), String> {
-        let mut out = [Vec::new(), Vec::new()];
-        self.movement.spawn()?.run(&[x, h], &mut out)?;
-        let [a, b] = out;
-        Ok((a, b))
-    }
-
-    /// One raw call of the pose network: `(state, h_out, weights)`.
-    pub fn run_pose(&self, x_gate: &[f32], h: &[f32], x: &[f32]) -> Result<[Vec<f32>; 3], String> {
-        let mut out = [Vec::new(), Vec::new(), Vec::new()];
-        self.pose.spawn()?.run(&[x_gate, h, x], &mut out)?;
-        Ok(out)
+    /// Run states of both networks for raw calls (checks against PyTorch,
+    /// the per-network benchmark), outside any stream.
+    pub fn raw_networks(&self) -> Result<RawNetworks, String> {
+        Ok(RawNetworks {
+            movement: self.movement.spawn()?,
+            pose: self.pose.spawn()?,
+        })
     }
 
     pub fn load(files: &ModelFiles) -> Result<Self, ModelError> {

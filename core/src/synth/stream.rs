@@ -37,6 +37,16 @@ impl SynthFrame {
     }
 }
 
+/// What a stream carries from one step to the next: enough to resume it
+/// exactly where it was (the synthesis cache keeps one every second).
+#[derive(Clone, Debug, PartialEq)]
+pub struct StreamState {
+    h_move: Vec<f32>,
+    h_gate: Vec<f32>,
+    root_delta: [f32; 3],
+    frame: SynthFrame,
+}
+
 /// Synthesis state for one take: the recurrent state and the networks'
 /// run states are the stream's own, the model (networks, skeleton) is
 /// shared read-only, and the network inputs and outputs are buffers
@@ -108,6 +118,25 @@ impl<'m> Stream<'m> {
         self.frame.state = state.to_vec();
         self.root_delta = root_delta;
         Ok(self)
+    }
+
+    /// The state to resume from later ([`Stream::restore`]).
+    pub fn snapshot(&self) -> StreamState {
+        StreamState {
+            h_move: self.h_move.clone(),
+            h_gate: self.h_gate.clone(),
+            root_delta: self.root_delta,
+            frame: self.frame.clone(),
+        }
+    }
+
+    /// Goes back to a state this stream's model made: the next step is the
+    /// one that followed it, bit for bit.
+    pub fn restore(&mut self, state: &StreamState) {
+        self.h_move.clone_from(&state.h_move);
+        self.h_gate.clone_from(&state.h_gate);
+        self.root_delta = state.root_delta;
+        self.frame.clone_from(&state.frame);
     }
 
     /// The current frame (the initial pose before the first step).
