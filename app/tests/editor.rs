@@ -4,7 +4,9 @@
 
 mod common;
 
-use common::editor::{STEP_DT, drawn_timeline, harness, step_until, touch, walk};
+use common::editor::{
+    STEP_DT, drawn_timeline, export_through_dialog, harness, step_until, touch, walk,
+};
 use egui::{Key, Modifiers, TouchPhase, Vec2 as EVec2};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
@@ -155,15 +157,7 @@ fn the_export_button_writes_a_glb_that_loads() {
     std::fs::create_dir_all(&dir).expect("temp dir");
     let out = dir.join("take.glb");
     let _ = std::fs::remove_file(&out);
-    h.state_mut().export_settings.path = out.to_string_lossy().into_owned();
-    h.get_by_label("Export...").click();
-    h.step();
-    h.step();
-    h.get_by_role_and_label(egui::accesskit::Role::Button, "Export")
-        .click();
-    h.step();
-    step_until(&mut h, "the export", |a| a.rt.export.result.is_some());
-    let result = h.state().rt.export.result.clone();
+    let result = export_through_dialog(&mut h, &out);
     assert!(
         matches!(&result, Some(Ok(m)) if m.contains("take.glb")),
         "{result:?}"

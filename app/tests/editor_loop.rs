@@ -5,10 +5,11 @@
 
 mod common;
 
-use common::editor::{drag, drawn_timeline, step_until, synthesized, walk};
+use common::editor::{
+    drag, drawn_timeline, export_through_dialog, loop_preview, synthesized, walk,
+};
 use egui::Pos2;
 use egui_kittest::kittest::Queryable as _;
-use fingerwalk::editor::EditorApp;
 use fingerwalk::editor::commands::Command;
 use fingerwalk_core::cycle::RootMode;
 
@@ -111,14 +112,7 @@ fn play_loop_repeats_only_the_region_and_marks_the_seam() {
     assert!(max_repeat >= 2, "it wrapped {max_repeat} times");
     assert!(seen_seam, "the seam frame was shown");
     // In place: the loop's first and last keys are the same pose.
-    let p = &h
-        .state()
-        .rt
-        .looping
-        .preview
-        .as_ref()
-        .expect("preview")
-        .preview;
+    let p = loop_preview(&h);
     assert_eq!(p.root_mode, RootMode::InPlace);
     let n = p.cycle.frames();
     assert_eq!(p.motion.frame_count(), n + 1);
@@ -126,14 +120,7 @@ fn play_loop_repeats_only_the_region_and_marks_the_seam() {
     h.get_by_label("Root motion").click();
     h.step();
     h.step();
-    let p = &h
-        .state()
-        .rt
-        .looping
-        .preview
-        .as_ref()
-        .expect("preview")
-        .preview;
+    let p = loop_preview(&h);
     assert_eq!(p.root_mode, RootMode::RootMotion);
     assert!(p.repeats > 1 && p.motion.frame_count() == p.repeats * n + 1);
     assert!(
@@ -151,20 +138,11 @@ fn the_export_writes_exactly_the_loop_region() {
     let out = dir.join("cycle.glb");
     {
         let app = h.state_mut();
-        app.export_settings.path = out.to_string_lossy().into_owned();
         app.export_settings.format = fingerwalk_exporters::export::Format::Glb;
         app.export_settings.cycle = true;
     }
-    h.get_by_label("Export...").click();
-    h.step();
-    h.step();
-    h.get_by_role_and_label(egui::accesskit::Role::Button, "Export")
-        .click();
-    h.step();
-    step_until(&mut h, "the export", |a: &EditorApp| {
-        a.rt.export.result.is_some()
-    });
-    let result = h.state().rt.export.result.clone();
+    let result = export_through_dialog(&mut h, &out);
+
     assert!(matches!(&result, Some(Ok(_))), "{result:?}");
     let motion = fingerwalk_exporters::gltf_reader::read_file(&out).expect("the .glb loads");
     assert_eq!(

@@ -7,6 +7,8 @@
 //! Needs the trainer's venv; skips without it unless
 //! `FINGERWALK_REQUIRE_TRAINER=1` (as in CI).
 
+mod common;
+
 use std::process::Command;
 
 use fingerwalk_core::features;
@@ -48,14 +50,7 @@ fn trainer_and_stream_assemble_the_same_inputs() {
     let clip = clips.join("dataset-2_walk_elderly_000.bvh");
     std::fs::write(&clip, walking_bvh(90)).expect("write clip");
     let data = root.join("one");
-    let st = Command::new(env!("CARGO_BIN_EXE_fingerwalk"))
-        .args(["dataset", "--bvh"])
-        .arg(&clips)
-        .arg("-o")
-        .arg(&data)
-        .status()
-        .expect("run fingerwalk dataset");
-    assert!(st.success(), "fingerwalk dataset failed");
+    common::make_dataset(&clips, &data, &[]);
     let dump = root.join("inputs.json");
     let o = Command::new(&python)
         .current_dir(workspace_root())

@@ -9,6 +9,8 @@
 
 #![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
 
+mod common;
+
 use std::process::Command;
 
 use fingerwalk_core::generator::{GeneratorParams, generate};
@@ -36,15 +38,7 @@ fn trainer_smoke_test() {
         std::fs::write(clips.join(name), walking_bvh(70 + 10 * i)).expect("write clip");
     }
     let data = root.join("tiny");
-    let st = Command::new(env!("CARGO_BIN_EXE_fingerwalk"))
-        .args(["dataset", "--bvh"])
-        .arg(&clips)
-        .arg("-o")
-        .arg(&data)
-        .args(["--val-fraction", "0.5"])
-        .status()
-        .expect("run fingerwalk dataset");
-    assert!(st.success(), "fingerwalk dataset failed");
+    common::make_dataset(&clips, &data, &["--val-fraction", "0.5"]);
     let out = root.join("model");
     let o = Command::new(&python)
         .current_dir(workspace_root())

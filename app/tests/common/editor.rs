@@ -110,3 +110,34 @@ pub fn synthesized(session: Session) -> Harness<'static, EditorApp> {
     step_until(&mut h, "the synthesis", EditorApp::synthesis_is_current);
     h
 }
+
+/// Exports through the dialog to `out` with the current settings: opens it,
+/// presses Export and waits for the outcome.
+pub fn export_through_dialog(
+    h: &mut Harness<'_, EditorApp>,
+    out: &std::path::Path,
+) -> Option<Result<String, String>> {
+    use egui_kittest::kittest::Queryable as _;
+    h.state_mut().export_settings.path = out.to_string_lossy().into_owned();
+    h.get_by_label("Export...").click();
+    h.step();
+    h.step();
+    h.get_by_role_and_label(egui::accesskit::Role::Button, "Export")
+        .click();
+    h.step();
+    step_until(h, "the export", |a| a.rt.export.result.is_some());
+    h.state().rt.export.result.clone()
+}
+
+/// The loop preview the editor shows now.
+pub fn loop_preview<'h>(
+    h: &'h Harness<'_, EditorApp>,
+) -> &'h fingerwalk::editor::loop_region::LoopPreview {
+    &h.state()
+        .rt
+        .looping
+        .preview
+        .as_ref()
+        .expect("the loop preview is made")
+        .preview
+}

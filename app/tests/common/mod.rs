@@ -28,3 +28,16 @@ pub fn fw(args: &[&str]) -> Output {
 pub fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
+
+/// `fingerwalk dataset --bvh CLIPS -o OUT EXTRA...`, which must succeed.
+pub fn make_dataset(clips: &Path, out: &Path, extra: &[&str]) {
+    let st = Command::new(env!("CARGO_BIN_EXE_fingerwalk"))
+        .args(["dataset", "--bvh"])
+        .arg(clips)
+        .arg("-o")
+        .arg(out)
+        .args(extra)
+        .status()
+        .expect("run fingerwalk dataset");
+    assert!(st.success(), "fingerwalk dataset failed");
+}
