@@ -37,6 +37,11 @@ use crate::features::InputFrame;
 pub const PAD_HEIGHT_M: f32 = 0.12;
 /// Normalised pad positions below this `y` are in the steering strip.
 pub const STRIP_TOP: f32 = -0.5;
+/// Fraction of a pad's height that is the steering strip, the rest being
+/// the feet area: one number for every pad that is drawn (the editor's
+/// pad, the phone page of the pad server), so that a finger lands at the
+/// same normalised position on each.
+pub const STRIP_FRACTION: f32 = 0.16;
 /// Pad metres of horizontal steering-finger motion per radian of turn: a
 /// 10 cm swipe across the strip turns about 90 degrees.
 pub const STEER_RAD_PER_PAD_M: f32 = 15.0;
