@@ -8,6 +8,7 @@ mod eval;
 mod export;
 mod generate;
 mod model_arg;
+mod pad_server;
 mod peak_memory;
 mod plot_contacts;
 mod render;
@@ -212,6 +213,26 @@ pub enum Command {
         #[arg(long, default_value_t = 1)]
         seed: u64,
     },
+    /// Records a take from a phone or tablet used as the pad: prints the
+    /// page's address (token included) as the first line, writes the take
+    /// on Ctrl+C or after --seconds.
+    PadServer {
+        /// The take to write (.fwalk.json).
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Port to listen on (0: any free one); default 8642.
+        #[arg(long)]
+        port: Option<u16>,
+        /// Listen on the local network too (default: this machine only).
+        #[arg(long)]
+        lan: bool,
+        /// Stop and write the take after this many seconds.
+        #[arg(long)]
+        seconds: Option<f64>,
+        /// Print one line at the end: events, latency percentiles, round trip.
+        #[arg(long)]
+        stats: bool,
+    },
     /// Compares two exports (glTF or BVH) joint by joint, frame by frame.
     Diff {
         a: PathBuf,
@@ -371,6 +392,19 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             turn_to_secs: turn_to,
             style,
             seed,
+        }),
+        Some(Command::PadServer {
+            output,
+            port,
+            lan,
+            seconds,
+            stats,
+        }) => pad_server::run(pad_server::Args {
+            output: &output,
+            port,
+            lan,
+            seconds,
+            stats,
         }),
         Some(Command::Diff { a, b, tolerance }) => {
             if diff::run(&a, &b, tolerance)? {
