@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 
 pub mod clients;
+pub mod pad;
 
 /// A fixture joint: name, parent, offset (cm), End Site (cm).
 type FixtureJoint<'a> = (&'a str, Option<usize>, [f32; 3], Option<[f32; 3]>);
