@@ -3,7 +3,10 @@
 #   - Blender (Debian package `blender`) with python3-numpy, for its glTF importer;
 #   - the Khronos glTF-Validator (npm `gltf-validator`) and three.js (npm
 #     `three`, which plays walk cycles in Node) in tools/validator, with Node
-#     and npm (Debian packages `nodejs`, `npm`) when they are missing.
+#     and npm (Debian packages `nodejs`, `npm`) when they are missing;
+#   - Chromium (Debian package `chromium`) and npm `playwright-core` in
+#     tools/pad-browser, which drive the pad server's page for its browser
+#     test (no browser download: playwright-core uses /usr/bin/chromium).
 # Idempotent: does nothing that is already done. Needs no stdin.
 set -euo pipefail
 
@@ -45,4 +48,20 @@ if [ ! -d "$here/validator/node_modules/gltf-validator" ] || [ ! -d "$here/valid
     fi
 else
     echo "install-clients: tools/validator/node_modules already installed"
+fi
+
+if ! command -v chromium >/dev/null 2>&1; then
+    export DEBIAN_FRONTEND=noninteractive
+    echo "install-clients: installing chromium with apt-get (for the pad-server browser test)"
+    sudo_if_needed apt-get update </dev/null
+    sudo_if_needed apt-get install -y --no-install-recommends chromium </dev/null
+else
+    echo "install-clients: chromium already installed"
+fi
+
+if [ ! -d "$here/pad-browser/node_modules/playwright-core" ]; then
+    echo "install-clients: installing playwright-core in tools/pad-browser"
+    (cd "$here/pad-browser" && npm ci --no-audit --no-fund)
+else
+    echo "install-clients: tools/pad-browser/node_modules already installed"
 fi
