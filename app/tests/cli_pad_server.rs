@@ -18,12 +18,21 @@ use fingerwalk_tests::scratch_dir;
 fn pad_server_prints_the_address_first_and_writes_the_take() {
     let dir = scratch_dir("cli_pad_server");
     let out = dir.join("phone.fwalk.json");
-    let mut child = fw_cmd(&["pad-server", "-o", s(&out), "--port", "0", "--seconds", "3", "--stats"])
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("start");
+    let mut child = fw_cmd(&[
+        "pad-server",
+        "-o",
+        s(&out),
+        "--port",
+        "0",
+        "--seconds",
+        "3",
+        "--stats",
+    ])
+    .stdin(Stdio::null())
+    .stdout(Stdio::piped())
+    .stderr(Stdio::piped())
+    .spawn()
+    .expect("start");
     let mut stdout = BufReader::new(child.stdout.take().expect("stdout"));
     let mut first = String::new();
     stdout.read_line(&mut first).expect("first line");
@@ -56,7 +65,10 @@ fn pad_server_prints_the_address_first_and_writes_the_take() {
     assert_eq!(take.contacts(Foot::Left).len(), 1);
     assert_eq!(take.contacts(Foot::Right).len(), 1);
     let left = &take.contacts(Foot::Left)[0];
-    assert!((left.end_secs - left.start_secs - 0.3).abs() < 0.1, "{left:?}");
+    assert!(
+        (left.end_secs - left.start_secs - 0.3).abs() < 0.1,
+        "{left:?}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -67,17 +79,31 @@ fn pad_server_refuses_bad_arguments_with_a_message() {
     let o = fw(&["pad-server", "-o", s(&bad_name), "--seconds", "1"]);
     assert_eq!(o.status.code(), Some(1));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("take.txt") && err.contains(".fwalk.json"), "{err}");
+    assert!(
+        err.contains("take.txt") && err.contains(".fwalk.json"),
+        "{err}"
+    );
 
     let out = dir.join("t.fwalk.json");
     let o = fw(&["pad-server", "-o", s(&out), "--seconds", "-1"]);
     assert_ne!(o.status.code(), Some(0));
 
     // Nothing touched the pad: no file, and the message names it.
-    let o = fw(&["pad-server", "-o", s(&out), "--port", "0", "--seconds", "0.5"]);
+    let o = fw(&[
+        "pad-server",
+        "-o",
+        s(&out),
+        "--port",
+        "0",
+        "--seconds",
+        "0.5",
+    ]);
     assert_eq!(o.status.code(), Some(1));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("t.fwalk.json") && err.contains("no touch"), "{err}");
+    assert!(
+        err.contains("t.fwalk.json") && err.contains("no touch"),
+        "{err}"
+    );
     assert!(!out.exists());
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -65,12 +65,10 @@ impl ClockSync {
 
     /// The host time of a phone timestamp that arrived at host
     /// `received_secs`.
-    pub fn to_host(&mut self, phone_secs: f64, received_secs: f64) -> f64 {
+    pub fn host_time(&mut self, phone_secs: f64, received_secs: f64) -> f64 {
         let offset = match self.offset_secs() {
             Some(o) => o,
-            None => *self
-                .provisional
-                .get_or_insert(received_secs - phone_secs),
+            None => *self.provisional.get_or_insert(received_secs - phone_secs),
         };
         phone_secs + offset
     }
@@ -87,15 +85,15 @@ mod tests {
         c.add(10.0, 10.2, -89.95); // slow and lopsided: offset 100.05
         c.add(11.0, 11.002, -88.999); // fast: offset 100.0
         assert!((c.offset_secs().expect("offset") - 100.0).abs() < 1e-9);
-        assert!((c.to_host(-88.0, 12.01) - 12.0).abs() < 1e-9);
+        assert!((c.host_time(-88.0, 12.01) - 12.0).abs() < 1e-9);
         assert!((c.best_rtt_secs().expect("rtt") - 0.002).abs() < 1e-9);
     }
 
     #[test]
     fn before_any_pong_the_first_arrival_sets_the_offset() {
         let mut c = ClockSync::default();
-        assert!((c.to_host(5.0, 105.0) - 105.0).abs() < 1e-9);
+        assert!((c.host_time(5.0, 105.0) - 105.0).abs() < 1e-9);
         // Later events keep the phone's spacing.
-        assert!((c.to_host(5.5, 105.9) - 105.5).abs() < 1e-9);
+        assert!((c.host_time(5.5, 105.9) - 105.5).abs() < 1e-9);
     }
 }

@@ -78,7 +78,9 @@ pub fn read_head(stream: &mut TcpStream) -> Result<Head, HeadError> {
     loop {
         let n = stream.read(&mut chunk)?;
         if n == 0 {
-            return Err(HeadError::Malformed("connection closed before the head".into()));
+            return Err(HeadError::Malformed(
+                "connection closed before the head".into(),
+            ));
         }
         buf.extend_from_slice(&chunk[..n]);
         let mut headers = [httparse::EMPTY_HEADER; 64];
@@ -212,9 +214,15 @@ mod tests {
         assert_eq!(check(&head("x=1&t=abc", &host), "abc"), Ok(()));
         assert_eq!(check(&head("", &host), "abc"), Err(Refusal::Token));
         assert_eq!(check(&head("t=abd", &host), "abc"), Err(Refusal::Token));
-        let own = [("Host", "127.0.0.1:8642"), ("Origin", "http://127.0.0.1:8642")];
+        let own = [
+            ("Host", "127.0.0.1:8642"),
+            ("Origin", "http://127.0.0.1:8642"),
+        ];
         assert_eq!(check(&head("t=abc", &own), "abc"), Ok(()));
-        let foreign = [("Host", "127.0.0.1:8642"), ("Origin", "http://evil.example")];
+        let foreign = [
+            ("Host", "127.0.0.1:8642"),
+            ("Origin", "http://evil.example"),
+        ];
         assert_eq!(check(&head("t=abc", &foreign), "abc"), Err(Refusal::Origin));
         let null = [("Host", "127.0.0.1:8642"), ("Origin", "null")];
         assert_eq!(check(&head("t=abc", &null), "abc"), Err(Refusal::Origin));
@@ -224,7 +232,10 @@ mod tests {
     fn upgrade_headers() {
         let h = head(
             "",
-            &[("Upgrade", "websocket"), ("Connection", "keep-alive, Upgrade")],
+            &[
+                ("Upgrade", "websocket"),
+                ("Connection", "keep-alive, Upgrade"),
+            ],
         );
         assert!(h.is_websocket_upgrade());
         assert!(!head("", &[("Upgrade", "websocket")]).is_websocket_upgrade());

@@ -111,7 +111,9 @@ pub struct PadServer {
 
 impl std::fmt::Debug for PadServer {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("PadServer").field("addr", &self.addr).finish()
+        f.debug_struct("PadServer")
+            .field("addr", &self.addr)
+            .finish()
     }
 }
 
@@ -125,11 +127,10 @@ impl PadServer {
             IpAddr::V4(Ipv4Addr::LOCALHOST)
         };
         let bind_addr = SocketAddr::new(ip, config.port);
-        let listener =
-            TcpListener::bind(bind_addr).map_err(|source| Error::Bind {
-                addr: bind_addr,
-                source,
-            })?;
+        let listener = TcpListener::bind(bind_addr).map_err(|source| Error::Bind {
+            addr: bind_addr,
+            source,
+        })?;
         listener.set_nonblocking(true)?;
         let addr = listener.local_addr()?;
         let token = token::new_token()?;
@@ -385,7 +386,7 @@ impl Shared {
             if st.active != Some(id) {
                 return;
             }
-            let host = clock.to_host(phone_secs, received_secs);
+            let host = clock.host_time(phone_secs, received_secs);
             st.counters.latency(received_secs - host);
             // Not later than it arrived (an offset a little off must not
             // put a touch in the future).
@@ -458,7 +459,12 @@ fn handle_client(shared: &Arc<Shared>, mut stream: TcpStream, peer: SocketAddr) 
         Ok(h) => h,
         Err(http::HeadError::Malformed(why)) => {
             log(&format!("{peer}: {why}"));
-            let _ = http::respond(&mut stream, "400 Bad Request", "text/plain", b"bad request\n");
+            let _ = http::respond(
+                &mut stream,
+                "400 Bad Request",
+                "text/plain",
+                b"bad request\n",
+            );
             return;
         }
         Err(http::HeadError::Io(_)) => return,

@@ -129,10 +129,24 @@ mod tests {
         let mut s = PadState::default();
         let down = PointerPhase::Down { foot: None };
         s.apply(&ev(1, down, -0.2, 0.0, 0.0));
-        assert_eq!(s.feet(), Feet { left: true, right: false, steer: false });
+        assert_eq!(
+            s.feet(),
+            Feet {
+                left: true,
+                right: false,
+                steer: false
+            }
+        );
         s.apply(&ev(2, down, -0.3, 0.1, 0.1)); // left is taken: right foot
         s.apply(&ev(3, down, 0.0, -0.55, 0.1));
-        assert_eq!(s.feet(), Feet { left: true, right: true, steer: true });
+        assert_eq!(
+            s.feet(),
+            Feet {
+                left: true,
+                right: true,
+                steer: true
+            }
+        );
         let cancels = s.cancel_all(0.2);
         assert_eq!(cancels.len(), 3);
         for c in &cancels {

@@ -56,8 +56,14 @@ pub enum PhoneMessage {
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(tag = "type", rename_all = "lowercase")]
 pub enum ServerMessage {
-    Ping { id: u64 },
-    Feet { left: bool, right: bool, steer: bool },
+    Ping {
+        id: u64,
+    },
+    Feet {
+        left: bool,
+        right: bool,
+        steer: bool,
+    },
     Replaced,
 }
 
@@ -112,17 +118,26 @@ mod tests {
 
     #[test]
     fn touch_messages_parse_and_bad_ones_do_not() {
-        let m = parse(r#"{"type":"touch","phase":"start","t":12.5,"touches":[{"id":3,"x":0.1,"y":-0.2}]}"#)
-            .expect("valid");
+        let m = parse(
+            r#"{"type":"touch","phase":"start","t":12.5,"touches":[{"id":3,"x":0.1,"y":-0.2}]}"#,
+        )
+        .expect("valid");
         assert_eq!(
             m,
             PhoneMessage::Touch {
                 phase: TouchPhase::Start,
                 t: 12.5,
-                touches: vec![TouchPoint { id: 3, x: 0.1, y: -0.2 }],
+                touches: vec![TouchPoint {
+                    id: 3,
+                    x: 0.1,
+                    y: -0.2
+                }],
             }
         );
-        assert_eq!(parse(r#"{"type":"hidden"}"#).expect("valid"), PhoneMessage::Hidden);
+        assert_eq!(
+            parse(r#"{"type":"hidden"}"#).expect("valid"),
+            PhoneMessage::Hidden
+        );
         for bad in [
             "",
             "not json",

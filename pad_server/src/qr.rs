@@ -20,7 +20,11 @@ impl QrMatrix {
             .map_err(|e| Error::Qr(e.to_string()))?;
         Ok(Self {
             width: code.width(),
-            modules: code.to_colors().into_iter().map(|c| c == Color::Dark).collect(),
+            modules: code
+                .to_colors()
+                .into_iter()
+                .map(|c| c == Color::Dark)
+                .collect(),
         })
     }
 
@@ -39,9 +43,7 @@ impl QrMatrix {
     pub fn to_text(&self) -> String {
         let q = 2usize;
         let n = self.width + 2 * q;
-        let at = |x: usize, y: usize| {
-            x >= q && y >= q && self.dark(x - q, y - q)
-        };
+        let at = |x: usize, y: usize| x >= q && y >= q && self.dark(x - q, y - q);
         let mut s = String::new();
         for row in (0..n).step_by(2) {
             for x in 0..n {
@@ -69,7 +71,7 @@ mod tests {
     fn an_address_encodes_to_a_square_with_finder_patterns() {
         let q = QrMatrix::encode("http://192.168.1.20:8642/?t=0123456789abcdef0123456789abcdef")
             .expect("encode");
-        assert!(q.width() >= 21 && (q.width() - 21) % 4 == 0);
+        assert!(q.width() >= 21 && (q.width() - 21).is_multiple_of(4));
         // The finder pattern's corner and its light ring.
         assert!(q.dark(0, 0) && q.dark(6, 0) && q.dark(0, 6));
         assert!(!q.dark(1, 1) && q.dark(2, 2));

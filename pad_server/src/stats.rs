@@ -127,7 +127,11 @@ mod tests {
         }
         let s = c.snapshot(2.0);
         assert_eq!(s.events, 240);
-        assert!((s.events_per_sec - 120.0).abs() <= 1.0, "{}", s.events_per_sec);
+        assert!(
+            (s.events_per_sec - 120.0).abs() <= 1.0,
+            "{}",
+            s.events_per_sec
+        );
         assert_eq!(s.latency_p50_ms, Some(50.0));
         assert_eq!(s.latency_p95_ms, Some(95.0));
         assert_eq!(percentile(&[], 0.5), None);

@@ -239,7 +239,11 @@ pub fn compare_takes(a: &Session, b: &Session, tol: Tolerance) -> Vec<String> {
     let near_t = |x: f32, y: f32| (x - y).abs() <= tol.secs;
     let near_p = |x: Vec2, y: Vec2| (x - y).length() <= tol.metres;
     if !near_t(a.duration_secs(), b.duration_secs()) {
-        d.push(format!("duration {} vs {}", a.duration_secs(), b.duration_secs()));
+        d.push(format!(
+            "duration {} vs {}",
+            a.duration_secs(),
+            b.duration_secs()
+        ));
     }
     for foot in [Foot::Left, Foot::Right] {
         let (ca, cb) = (a.contacts(foot), b.contacts(foot));

@@ -15,7 +15,9 @@ use fingerwalk_core::session::recorder::{PAD_HEIGHT_M, PointerPhase, STRIP_FRACT
 use fingerwalk_pad_server::take::{self, PAD_TO_GROUND_SCALE};
 use fingerwalk_pad_server::{Feet, PHONE_POINTER_BASE, PadServer, ServerConfig};
 use fingerwalk_tests::clients::{find_program, missing_client, run_client, tail};
-use fingerwalk_tests::pad::{Tolerance, compare_takes, drain, golden_walk_path, local_events, walk, walk_path};
+use fingerwalk_tests::pad::{
+    Tolerance, compare_takes, drain, golden_walk_path, local_events, walk, walk_path,
+};
 use fingerwalk_tests::workspace_root;
 
 /// 0.5 % of the pad's height, in normalised units (one unit is the feet
@@ -35,7 +37,10 @@ fn a_real_browser_walks_the_pad() {
     };
     let tool = workspace_root().join("tools/pad-browser");
     if !tool.join("node_modules/playwright-core").is_dir() {
-        return missing_client(TEST, "npm playwright-core not installed in tools/pad-browser");
+        return missing_client(
+            TEST,
+            "npm playwright-core not installed in tools/pad-browser",
+        );
     }
 
     let (server, rx) = PadServer::start(ServerConfig::default()).expect("start");
@@ -45,7 +50,12 @@ fn a_real_browser_walks_the_pad() {
         .arg(walk_path())
         .env("CHROMIUM", &chromium);
     let run = run_client(cmd);
-    assert!(run.success, "walk.mjs {}:\n{}", run.status, tail(&run.output));
+    assert!(
+        run.success,
+        "walk.mjs {}:\n{}",
+        run.status,
+        tail(&run.output)
+    );
     let report = run
         .output
         .lines()
@@ -57,7 +67,12 @@ fn a_real_browser_walks_the_pad() {
     // 1. The walk: exactly the scripted sequence.
     let steps = walk();
     let expected = local_events(&steps, 0.0);
-    assert!(events.len() >= expected.len(), "{} events, expected at least {}:\n{events:#?}", events.len(), expected.len());
+    assert!(
+        events.len() >= expected.len(),
+        "{} events, expected at least {}:\n{events:#?}",
+        events.len(),
+        expected.len()
+    );
     let tol = position_tolerance();
     for (i, (g, e)) in events.iter().zip(&expected).enumerate() {
         assert_eq!(
@@ -66,14 +81,20 @@ fn a_real_browser_walks_the_pad() {
             "event {i}: {g:?}, expected {e:?}"
         );
         let off = (g.position - e.position).abs().max_element();
-        assert!(off <= tol, "event {i}: {g:?} is {off} from {e:?} (at most {tol})");
+        assert!(
+            off <= tol,
+            "event {i}: {g:?} is {off} from {e:?} (at most {tol})"
+        );
     }
     // The take: the golden one, within the browser's timing (its
     // timestamps follow the script's pacing over the DevTools protocol)
     // and 0.5 % of the pad in position.
     let walk_events = &events[..expected.len()];
-    let phone_take = take::record("pad walk", walk_events).expect("events").expect("take");
-    let golden = Session::load(&golden_walk_path()).expect("golden take (tests/pad_server writes it)");
+    let phone_take = take::record("pad walk", walk_events)
+        .expect("events")
+        .expect("take");
+    let golden =
+        Session::load(&golden_walk_path()).expect("golden take (tests/pad_server writes it)");
     let browser = Tolerance {
         secs: 0.06,
         metres: 0.005 * PAD_HEIGHT_M / (1.0 - STRIP_FRACTION) * PAD_TO_GROUND_SCALE,

@@ -72,11 +72,25 @@ fn requests_without_the_token_or_from_a_foreign_origin_are_refused() {
     let (ok, page) = http_status(addr, &format!("/?t={token}"), "");
     assert!(ok.contains("200"), "{ok}");
     assert!(page.contains("touchstart") && page.contains("passive: false"));
-    assert!(page.contains("const STRIP_FRACTION = 0.16;"), "layout constant filled in");
+    assert!(
+        page.contains("const STRIP_FRACTION = 0.16;"),
+        "layout constant filled in"
+    );
     let foreign = "Origin: http://evil.example\r\n";
-    assert!(http_status(addr, &format!("/?t={token}"), foreign).0.contains("403"));
+    assert!(
+        http_status(addr, &format!("/?t={token}"), foreign)
+            .0
+            .contains("403")
+    );
 
-    assert_eq!(refused(PhoneClient::connect(addr, "bad", None).err().expect("refused")), 403);
+    assert_eq!(
+        refused(
+            PhoneClient::connect(addr, "bad", None)
+                .err()
+                .expect("refused")
+        ),
+        403
+    );
     let e = PhoneClient::connect(addr, &token, Some("http://evil.example"))
         .err()
         .expect("refused");
@@ -92,9 +106,13 @@ fn malformed_frames_are_ignored_and_the_server_keeps_running() {
     let mut phone = PhoneClient::connect(addr, server.token(), None).expect("connect");
     phone.send_text("not json at all");
     phone.send_text(r#"{"type":"touch","phase":"start","t":1,"touches":[]}"#);
-    phone.send_text(r#"{"type":"touch","phase":"start","t":1,"touches":[{"id":1,"x":1e30,"y":0}]}"#);
+    phone
+        .send_text(r#"{"type":"touch","phase":"start","t":1,"touches":[{"id":1,"x":1e30,"y":0}]}"#);
     phone.send_text(r#"{"type":"teleport"}"#);
-    phone.ws.send(tungstenite::Message::binary(vec![1u8, 2, 3])).expect("send");
+    phone
+        .ws
+        .send(tungstenite::Message::binary(vec![1u8, 2, 3]))
+        .expect("send");
     phone.send_touch(TouchPhase::Start, &[pt(7, 0.1, 0.2)]);
     let got = wait_for(&rx, 1, WAIT);
     assert_eq!(got.len(), 1, "{got:?}");
@@ -133,7 +151,8 @@ fn malformed_frames_are_ignored_and_the_server_keeps_running() {
 /// pointer gets a Cancel and no foot is left down.
 fn lifts_every_foot(lose: impl FnOnce(PhoneClient)) {
     let (server, rx) = start();
-    let mut phone = PhoneClient::connect(server.local_addr(), server.token(), None).expect("connect");
+    let mut phone =
+        PhoneClient::connect(server.local_addr(), server.token(), None).expect("connect");
     phone.send_touch(TouchPhase::Start, &[pt(1, -0.2, 0.0)]);
     phone.send_touch(TouchPhase::Start, &[pt(2, 0.2, 0.1)]);
     phone.send_touch(TouchPhase::Start, &[pt(3, 0.0, -0.6)]);
@@ -141,16 +160,33 @@ fn lifts_every_foot(lose: impl FnOnce(PhoneClient)) {
     let got = wait_for(&rx, 5, WAIT);
     assert_eq!(got.len(), 5, "{got:?}");
     phone.pump(100);
-    assert_eq!(phone.feet, Some((true, true, true)), "the phone is told which feet are down");
-    assert_eq!(server.feet(), Feet { left: true, right: true, steer: true });
+    assert_eq!(
+        phone.feet,
+        Some((true, true, true)),
+        "the phone is told which feet are down"
+    );
+    assert_eq!(
+        server.feet(),
+        Feet {
+            left: true,
+            right: true,
+            steer: true
+        }
+    );
     lose(phone);
     let cancels = wait_for(&rx, 3, Duration::from_secs(8));
-    let mut ids: Vec<u64> = cancels.iter().map(|e| e.pointer - PHONE_POINTER_BASE).collect();
+    let mut ids: Vec<u64> = cancels
+        .iter()
+        .map(|e| e.pointer - PHONE_POINTER_BASE)
+        .collect();
     ids.sort_unstable();
     assert_eq!(ids, [1, 2, 3], "{cancels:?}");
     assert!(cancels.iter().all(|e| e.phase == PointerPhase::Cancel));
     // Lifted where they last were.
-    let one = cancels.iter().find(|e| e.pointer == PHONE_POINTER_BASE + 1).expect("1");
+    let one = cancels
+        .iter()
+        .find(|e| e.pointer == PHONE_POINTER_BASE + 1)
+        .expect("1");
     assert!((one.position - glam::Vec2::new(-0.2, -0.1)).length() < 1e-6);
     assert_eq!(server.feet(), Feet::default());
     assert!(drain(&rx, QUIET).is_empty());
@@ -202,16 +238,21 @@ fn a_second_phone_takes_over() {
     let mut second = PhoneClient::connect(addr, server.token(), None).expect("second");
     let got = wait_for(&rx, 1, WAIT);
     assert_eq!(got.len(), 1);
-    assert_eq!((got[0].pointer, got[0].phase), (PHONE_POINTER_BASE + 1, PointerPhase::Cancel));
+    assert_eq!(
+        (got[0].pointer, got[0].phase),
+        (PHONE_POINTER_BASE + 1, PointerPhase::Cancel)
+    );
     first.pump(300);
     assert!(first.replaced, "the first phone is told it lost the pad");
     // The first phone's touches no longer count; the second one's do.
     if !first.closed {
-        let _ = first.ws.send(tungstenite::Message::text(fingerwalk_tests::pad::touch_json(
-            TouchPhase::Start,
-            first.clock_ms(),
-            &[pt(5, 0.0, 0.0)],
-        )));
+        let _ = first.ws.send(tungstenite::Message::text(
+            fingerwalk_tests::pad::touch_json(
+                TouchPhase::Start,
+                first.clock_ms(),
+                &[pt(5, 0.0, 0.0)],
+            ),
+        ));
     }
     second.send_touch(TouchPhase::Start, &[pt(2, 0.2, 0.0)]);
     let got = wait_for(&rx, 1, WAIT);
@@ -235,7 +276,9 @@ fn a_scripted_walk_records_the_golden_take() {
     let steps = walk();
     // Fed locally: the golden take.
     let local = local_events(&steps, 0.0);
-    let golden = take::record("pad walk", &local).expect("events").expect("take");
+    let golden = take::record("pad walk", &local)
+        .expect("events")
+        .expect("take");
     let text = golden.to_json_string();
     let path = golden_walk_path();
     if std::env::var_os("UPDATE_GOLDEN").is_some() {
@@ -243,15 +286,18 @@ fn a_scripted_walk_records_the_golden_take() {
         std::fs::write(&path, &text).expect("write golden");
         eprintln!("UPDATE_GOLDEN: rewrote {}", path.display());
     }
-    let expected = std::fs::read_to_string(&path).unwrap_or_else(|e| {
-        panic!("{}: {e} (UPDATE_GOLDEN=1 writes it)", path.display())
-    });
-    assert_eq!(text, expected, "the local feed no longer records the golden take");
+    let expected = std::fs::read_to_string(&path)
+        .unwrap_or_else(|e| panic!("{}: {e} (UPDATE_GOLDEN=1 writes it)", path.display()));
+    assert_eq!(
+        text, expected,
+        "the local feed no longer records the golden take"
+    );
     let golden = Session::from_json_str(&expected, &path).expect("golden loads");
 
     // Through the server: the same events, on the server's clock.
     let (server, rx) = start();
-    let mut phone = PhoneClient::connect(server.local_addr(), server.token(), None).expect("connect");
+    let mut phone =
+        PhoneClient::connect(server.local_addr(), server.token(), None).expect("connect");
     phone.pump(600); // a clock sample first
     phone.play(&steps);
     let got = wait_for(&rx, local.len(), WAIT);
@@ -265,13 +311,21 @@ fn a_scripted_walk_records_the_golden_take() {
     let t0 = got[0].time_secs;
     for (g, l) in got.iter().zip(&local) {
         let dt = (g.time_secs - t0) - l.time_secs;
-        assert!(dt.abs() < f64::from(WEBSOCKET_TOLERANCE.secs), "{dt} s off at {l:?}");
+        assert!(
+            dt.abs() < f64::from(WEBSOCKET_TOLERANCE.secs),
+            "{dt} s off at {l:?}"
+        );
     }
-    let phone_take = take::record("pad walk", &got).expect("events").expect("take");
+    let phone_take = take::record("pad walk", &got)
+        .expect("events")
+        .expect("take");
     let diffs = compare_takes(&phone_take, &golden, WEBSOCKET_TOLERANCE);
     assert!(diffs.is_empty(), "{diffs:#?}");
     let stats = server.stats();
     assert!(stats.connected && stats.events == local.len() as u64);
-    assert!(stats.rtt_ms.is_some() && stats.latency_p95_ms.is_some(), "{stats:?}");
+    assert!(
+        stats.rtt_ms.is_some() && stats.latency_p95_ms.is_some(),
+        "{stats:?}"
+    );
     eprintln!("{}", stats.summary());
 }

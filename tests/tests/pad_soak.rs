@@ -38,7 +38,8 @@ fn ten_minutes_at_120_hz_lose_nothing_and_keep_memory_flat() {
         return;
     }
     let (server, rx) = PadServer::start(ServerConfig::default()).expect("start");
-    let mut phone = PhoneClient::connect(server.local_addr(), server.token(), None).expect("connect");
+    let mut phone =
+        PhoneClient::connect(server.local_addr(), server.token(), None).expect("connect");
     let n = (PHONE_SECS * RATE_HZ) as usize;
     // Consumer: the UI thread's part, counting and checking order.
     let consumer = std::thread::spawn(move || {
@@ -110,6 +111,10 @@ fn ten_minutes_at_120_hz_lose_nothing_and_keep_memory_flat() {
     // span is the wall time, at most the phone's ten minutes.
     assert!(span_secs > 0.0 && span_secs <= PHONE_SECS, "{span_secs}");
     if let (Some(a), Some(b)) = (rss_minute, rss_end) {
-        assert!(b - a < MAX_GROWTH_BYTES, "memory grew by {} KiB", (b - a) >> 10);
+        assert!(
+            b - a < MAX_GROWTH_BYTES,
+            "memory grew by {} KiB",
+            (b - a) >> 10
+        );
     }
 }

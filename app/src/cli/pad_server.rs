@@ -72,7 +72,9 @@ pub fn run(a: Args<'_>) -> anyhow::Result<()> {
         ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst))
             .context("cannot catch Ctrl+C")?;
     }
-    let deadline = a.seconds.map(|s| Instant::now() + Duration::from_secs_f64(s));
+    let deadline = a
+        .seconds
+        .map(|s| Instant::now() + Duration::from_secs_f64(s));
     let name = a
         .output
         .file_name()
