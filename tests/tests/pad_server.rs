@@ -288,10 +288,18 @@ fn a_scripted_walk_records_the_golden_take() {
     }
     let expected = std::fs::read_to_string(&path)
         .unwrap_or_else(|e| panic!("{}: {e} (UPDATE_GOLDEN=1 writes it)", path.display()));
-    assert_eq!(
-        text, expected,
-        "the local feed no longer records the golden take"
-    );
+    if text != expected {
+        let line = text
+            .lines()
+            .zip(expected.lines())
+            .position(|(a, b)| a != b)
+            .unwrap_or(text.lines().count().min(expected.lines().count()));
+        panic!(
+            "the local feed no longer records the golden take {} (first difference at line {}; UPDATE_GOLDEN=1 rewrites it, say why in the commit)",
+            path.display(),
+            line + 1
+        );
+    }
     let golden = Session::from_json_str(&expected, &path).expect("golden loads");
 
     // Through the server: the same events, on the server's clock.

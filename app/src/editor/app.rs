@@ -20,6 +20,7 @@ use super::ids;
 use super::looping::LoopState;
 use super::pad::PadPanel;
 use super::panels;
+use super::phone_pad::PhonePad;
 use super::playback::Playback;
 use super::recording::ActiveRecording;
 use super::stats::FrameStats;
@@ -104,6 +105,8 @@ pub struct Runtime {
     pub(super) replace_offer: Option<PathBuf>,
     /// The walk cycle's loop region and its preview.
     pub looping: LoopState,
+    /// A phone or tablet as the pad (its server and window).
+    pub phone: PhonePad,
     /// The last message for the status bar.
     pub status: Option<StatusLine>,
     /// The highest take number given so far (take-1, take-2, ...).
@@ -149,6 +152,7 @@ impl Default for Runtime {
             recover_offer: None,
             replace_offer: None,
             looping: LoopState::default(),
+            phone: PhonePad::default(),
             status: None,
             takes_recorded: 0,
             last_time: None,
@@ -398,6 +402,7 @@ impl EditorApp {
         for c in answers {
             self.apply(&ctx, c);
         }
+        self.rt.phone.window(&ctx, now);
         self.tick_recording(now);
         self.advance_playback(dt);
         self.maybe_resynthesize(false);

@@ -24,6 +24,8 @@ pub enum Dialog {
     Open,
     SaveAs,
     Export,
+    /// The phone pad's window (it starts the pad server).
+    PhonePad,
 }
 
 /// The answer to "discard unsaved changes?".

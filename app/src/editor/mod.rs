@@ -18,6 +18,7 @@ pub mod loop_region;
 pub mod looping;
 pub mod pad;
 pub mod panels;
+pub mod phone_pad;
 pub mod playback;
 mod recording;
 mod smoke;

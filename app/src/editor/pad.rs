@@ -22,12 +22,10 @@ use fingerwalk_core::session::{Contact, ContactId, Edit, Foot, FootPositionChang
 use glam::Vec2;
 
 pub use fingerwalk_core::session::recorder::PAD_HEIGHT_M;
-use fingerwalk_core::session::recorder::{PadEvent, PointerPhase};
+use fingerwalk_core::session::recorder::{PadEvent, PointerPhase, STRIP_FRACTION};
 
 use super::commands::Command;
 
-/// Fraction of the pad's height that is the steering strip.
-const STRIP_FRACTION: f32 = 0.16;
 /// How long a trail point stays visible.
 const TRAIL_SECS: f64 = 1.5;
 /// Keyboard steering rate.

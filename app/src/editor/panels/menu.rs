@@ -47,6 +47,9 @@ pub fn menu_ui(ui: &mut egui::Ui, app: &EditorApp, cmds: &mut Vec<Command>) {
         if item(ui, true, "Export...", Some(&keys::EXPORT)) {
             cmds.push(Command::Show(Dialog::Export));
         }
+        if item(ui, true, "Phone pad...", None) {
+            cmds.push(Command::Show(Dialog::PhonePad));
+        }
         ui.separator();
         if item(ui, true, "Quit", Some(&keys::QUIT)) {
             cmds.push(Command::Quit);

@@ -41,10 +41,14 @@ pub fn pad_panel_ui(ui: &mut egui::Ui, app: &mut EditorApp, now: f64, cmds: &mut
     };
     let out = pad_ui(ui, &mut rt.pad, &view);
     cmds.extend(out.commands);
-    if !out.events.is_empty() || out.steer_rad != 0.0 {
+    // The phone pad's touches (stamped earlier than this frame) go first,
+    // down the same path as local touch.
+    let mut events = rt.phone.poll(now);
+    events.extend(out.events);
+    if !events.is_empty() || out.steer_rad != 0.0 {
         cmds.push(Command::Pad(PadInput {
             now,
-            events: out.events,
+            events,
             steer_rad: out.steer_rad,
         }));
     }

@@ -45,6 +45,10 @@ pub fn status_ui(ui: &mut egui::Ui, app: &EditorApp, now: f64) {
                 t.motion.elapsed.as_secs_f32()
             ));
         }
+        if let Some(s) = rt.phone.status() {
+            ui.separator();
+            ui.weak(s);
+        }
         if let Some(s) = rt.current_status(now) {
             ui.separator();
             if s.is_error {
