@@ -402,7 +402,7 @@ impl EditorApp {
         for c in answers {
             self.apply(&ctx, c);
         }
-        self.rt.phone.window(&ctx, now);
+        self.rt.phone.window(&ctx);
         self.tick_recording(now);
         self.advance_playback(dt);
         self.maybe_resynthesize(false);

@@ -169,7 +169,7 @@ impl EditorApp {
                 rt.file_dialog = Some(FileDialog::new(DialogPurpose::SaveAs, Some(&start)));
             }
             Command::Show(Dialog::Export) => rt.export.open = true,
-            Command::Show(Dialog::PhonePad) => rt.phone.open(ctx, now),
+            Command::Show(Dialog::PhonePad) => rt.phone.open(ctx),
             Command::AnswerUnsaved(answer) => self.answer_unsaved(ctx, answer, now),
             Command::AnswerRecover(answer) => self.answer_recover(answer, now),
             Command::Set(toggle, on) => match toggle {

@@ -20,8 +20,6 @@ struct Running {
     server: PadServer,
     events: Receiver<PadEvent>,
     qr: Option<QrMatrix>,
-    /// UI clock minus the server's clock (both steady clocks).
-    ui_minus_server_secs: f64,
     lan: bool,
 }
 
@@ -38,10 +36,10 @@ pub struct PhonePad {
 
 impl PhonePad {
     /// Opens the window and starts the server (if it is not running).
-    pub fn open(&mut self, ctx: &egui::Context, now: f64) {
+    pub fn open(&mut self, ctx: &egui::Context) {
         self.open = true;
         if self.running.is_none() {
-            self.start(ctx, now);
+            self.start(ctx);
         }
     }
 
@@ -49,7 +47,7 @@ impl PhonePad {
         self.running.is_some()
     }
 
-    fn start(&mut self, ctx: &egui::Context, now: f64) {
+    fn start(&mut self, ctx: &egui::Context) {
         let repaint = ctx.clone();
         let config = |port| ServerConfig {
             port,
@@ -67,7 +65,6 @@ impl PhonePad {
             Ok((server, events)) => {
                 let qr = server.qr().ok();
                 self.running = Some(Running {
-                    ui_minus_server_secs: now - server.now_secs(),
                     qr,
                     events,
                     lan: self.lan,
@@ -84,16 +81,24 @@ impl PhonePad {
         self.running = None;
     }
 
+    /// The running server (its address, figures).
+    pub fn server(&self) -> Option<&PadServer> {
+        self.running.as_ref().map(|r| &r.server)
+    }
+
     /// The phone's events since the last frame, on the UI clock (never
-    /// later than `now`).
+    /// later than `now`): each keeps its age, measured on the server's
+    /// clock, so the two clocks need not run at the same rate (a test
+    /// harness steps the UI clock by a fixed amount per frame).
     pub fn poll(&mut self, now: f64) -> Vec<PadEvent> {
         let Some(r) = &self.running else {
             return Vec::new();
         };
+        let ui_minus_server = now - r.server.now_secs();
         r.events
             .try_iter()
             .map(|mut e| {
-                e.time_secs = (e.time_secs + r.ui_minus_server_secs).min(now);
+                e.time_secs = (e.time_secs + ui_minus_server).min(now);
                 e
             })
             .collect()
@@ -106,7 +111,7 @@ impl PhonePad {
     }
 
     /// The window: address, QR code, the local-network switch, figures.
-    pub fn window(&mut self, ctx: &egui::Context, now: f64) {
+    pub fn window(&mut self, ctx: &egui::Context) {
         if !self.open {
             return;
         }
@@ -160,7 +165,7 @@ impl PhonePad {
         }
         if restart {
             self.stop();
-            self.start(ctx, now);
+            self.start(ctx);
         }
         self.open = open;
     }
