@@ -160,7 +160,10 @@ impl PhonePad {
                 });
                 ui.weak("The address's token is the key: anyone who can read it may walk the pad.");
             });
-        if stop || !open {
+        // Closing the window keeps the phone pad running (the status bar
+        // shows it; File > Phone pad... brings the window back): only Stop
+        // stops it.
+        if stop {
             self.stop();
         }
         if restart {
