@@ -87,16 +87,26 @@ fn a_real_browser_walks_the_pad() {
         );
     }
     // The take: the golden one, within the browser's timing (its
-    // timestamps follow the script's pacing over the DevTools protocol)
-    // and 0.5 % of the pad in position.
+    // timestamps follow the script's pacing over the DevTools protocol,
+    // up to two frames late per dispatch; 100 ms leaves room for a loaded
+    // machine) and 0.5 % of the pad in position.
     let walk_events = &events[..expected.len()];
+    let t0 = walk_events[0].time_secs;
+    let worst_ms = walk_events
+        .iter()
+        .zip(&expected)
+        .map(|(g, e)| ((g.time_secs - t0) - e.time_secs).abs() * 1000.0)
+        .fold(0.0, f64::max);
+    eprintln!(
+        "pad_browser: the browser's timestamps are at most {worst_ms:.1} ms off the script's"
+    );
     let phone_take = take::record("pad walk", walk_events)
         .expect("events")
         .expect("take");
     let golden =
         Session::load(&golden_walk_path()).expect("golden take (tests/pad_server writes it)");
     let browser = Tolerance {
-        secs: 0.06,
+        secs: 0.1,
         metres: 0.005 * PAD_HEIGHT_M / (1.0 - STRIP_FRACTION) * PAD_TO_GROUND_SCALE,
         yaw_rad: 0.1,
     };
