@@ -33,6 +33,7 @@ pub mod mocap_session;
 pub mod motion;
 pub mod pose;
 pub mod resample;
+pub mod retarget;
 pub mod rig;
 pub mod session;
 pub mod skeleton;

@@ -1,0 +1,265 @@
+//! Planted feet on the target: through each contact the ankle is held at
+//! one point, the mean of where the scaled source ankle was over the
+//! contact, at the target's own rest ankle height (no sliding, floating or
+//! sinking, whatever the proportions), by analytic two-bone IK on the leg;
+//! the foot keeps its world orientation. The hold fades in before and out
+//! after the contact over [`BLEND_FRAMES`] with a smoothstep, so engaging
+//! it adds no jump.
+
+use glam::{Quat, Vec3};
+
+use super::transfer::{Pose, Travel};
+use super::{Character, Humanoid};
+use crate::features::runs;
+use crate::{Motion, Rigid, Skeleton};
+
+/// Frames over which the hold fades in before and out after a contact.
+pub const BLEND_FRAMES: usize = 6;
+
+/// Below this distance (metres) the ankle is where it should be and the leg
+/// is left alone (so that retargeting onto the same rig changes nothing).
+const REACHED_M: f32 = 1e-5;
+
+/// Contacts on the source when the take gives none: the ankle within a
+/// twentieth of the hip height of its lowest point in the take (rest poses
+/// need not stand) and slower than a third of the hip height per second,
+/// for at least three frames.
+pub fn detect_contacts(motion: &Motion, source: &Character) -> [Vec<bool>; 2] {
+    let hip = source.hip_height();
+    let feet = Humanoid::FEET.map(|f| source.required(f));
+    let n = motion.frame_count();
+    let positions = motion.world_positions();
+    let nj = motion.skeleton().len();
+    let dt = 1.0 / motion.fps();
+    [0, 1].map(|k| {
+        let p = |f: usize| positions[f * nj + feet[k]];
+        let ground = (0..n).map(|f| p(f).y).fold(f32::INFINITY, f32::min);
+        let mut flags: Vec<bool> = (0..n)
+            .map(|f| {
+                let (a, b) = (p(f.saturating_sub(1)), p((f + 1).min(n - 1)));
+                let span = ((f + 1).min(n - 1) - f.saturating_sub(1)).max(1) as f32 * dt;
+                let speed = Vec3::new(b.x - a.x, 0.0, b.z - a.z).length() / span;
+                p(f).y < ground + 0.05 * hip && speed < hip / 3.0
+            })
+            .collect();
+        for (s, e) in runs(&flags, true) {
+            if e - s < 3 {
+                flags[s..e].iter_mut().for_each(|c| *c = false);
+            }
+        }
+        flags
+    })
+}
+
+/// Weight of the hold `k` frames outside a contact (k >= 1).
+fn fade(k: usize) -> f32 {
+    if k > BLEND_FRAMES {
+        return 0.0;
+    }
+    let x = 1.0 - k as f32 / (BLEND_FRAMES + 1) as f32;
+    x * x * (3.0 - 2.0 * x)
+}
+
+fn world(sk: &Skeleton, pose: &Pose, f: usize, out: &mut Vec<Rigid>) {
+    let (t, r) = pose.frame(f);
+    sk.world_from_local(t, r, out);
+}
+
+/// Holds the target's planted feet (see the module): changes the rotations
+/// of the upper legs, lower legs and feet of `pose`, and lowers the hips
+/// (smoothly) where a leg could not reach its planted point.
+pub fn plant_feet(
+    pose: &mut Pose,
+    motion: &Motion,
+    source: &Character,
+    target: &Character,
+    contacts: &[Vec<bool>; 2],
+) {
+    let sk = target.skeleton();
+    let n = motion.frame_count();
+    let legs = [
+        [
+            Humanoid::LeftUpperLeg,
+            Humanoid::LeftLowerLeg,
+            Humanoid::LeftFoot,
+        ],
+        [
+            Humanoid::RightUpperLeg,
+            Humanoid::RightLowerLeg,
+            Humanoid::RightFoot,
+        ],
+    ]
+    .map(|leg| leg.map(|b| target.required(b)));
+    let goals = hold_points(motion, source, target, contacts);
+    lower_hips(pose, target, &legs, &goals);
+    let mut w = Vec::new();
+    #[allow(clippy::needless_range_loop)] // a frame index into both feet's goals
+    for f in 0..n {
+        for (k, leg) in legs.iter().enumerate() {
+            let Some((weight, point)) = goals[k][f] else {
+                continue;
+            };
+            world(sk, pose, f, &mut w);
+            let current = w[leg[2]].translation;
+            let goal = current.lerp(point, weight);
+            if current.distance(goal) < REACHED_M {
+                continue;
+            }
+            two_bone_ik(sk, pose, f, *leg, goal, &mut w);
+        }
+    }
+}
+
+/// Per foot, per frame: the weight of the hold and its point (the mean of
+/// the scaled source ankle over the contact, at the rest ankle height).
+fn hold_points(
+    motion: &Motion,
+    source: &Character,
+    target: &Character,
+    contacts: &[Vec<bool>; 2],
+) -> [Vec<Option<(f32, Vec3)>>; 2] {
+    let travel = Travel::new(source, target);
+    let rest_ankle = target.rest_ankle_heights();
+    let n = motion.frame_count();
+    let src_positions = motion.world_positions();
+    let nj_s = motion.skeleton().len();
+    [0, 1].map(|k| {
+        let src_ankle = source.required(Humanoid::FEET[k]);
+        let mut goal: Vec<Option<(f32, Vec3)>> = vec![None; n];
+        for (a, b) in runs(&contacts[k], true) {
+            let mean = (a..b)
+                .map(|f| travel.apply(src_positions[f * nj_s + src_ankle]))
+                .sum::<Vec3>()
+                / (b - a) as f32;
+            let point = Vec3::new(mean.x, rest_ankle[k], mean.z);
+            let first = a.saturating_sub(BLEND_FRAMES);
+            let last = (b + BLEND_FRAMES).min(n);
+            for (f, g) in goal.iter_mut().enumerate().take(last).skip(first) {
+                let weight = if f < a {
+                    fade(a - f)
+                } else if f >= b {
+                    fade(f + 1 - b)
+                } else {
+                    1.0
+                };
+                if g.is_none_or(|(w0, _)| weight > w0) {
+                    *g = Some((weight, point));
+                }
+            }
+        }
+        goal
+    })
+}
+
+/// The share of a leg's full length IK may use: a leg locked fully straight
+/// snaps (the knee's angle changes fastest there).
+const REACH: f32 = 0.995;
+
+/// Lowers the hips on the frames where a held foot is out of the leg's
+/// reach, by as much as the farthest one needs, smoothed over time (a
+/// running maximum, then a running mean, over [`BLEND_FRAMES`] each side:
+/// never less than needed, and no jump).
+fn lower_hips(
+    pose: &mut Pose,
+    target: &Character,
+    legs: &[[usize; 3]; 2],
+    goals: &[Vec<Option<(f32, Vec3)>>; 2],
+) {
+    let sk = target.skeleton();
+    let hips = target.required(Humanoid::Hips);
+    let n = goals[0].len();
+    let mut w = Vec::new();
+    let mut drop = vec![0f32; n];
+    for (f, d) in drop.iter_mut().enumerate() {
+        world(sk, pose, f, &mut w);
+        for (k, [hip, knee, ankle]) in legs.iter().enumerate() {
+            let Some((weight, point)) = goals[k][f] else {
+                continue;
+            };
+            let (a, c) = (w[*hip].translation, w[*ankle].translation);
+            let reach =
+                (a.distance(w[*knee].translation) + w[*knee].translation.distance(c)) * REACH;
+            let goal = c.lerp(point, weight);
+            if a.distance(goal) <= reach {
+                continue;
+            }
+            let flat = Vec3::new(a.x - goal.x, 0.0, a.z - goal.z).length();
+            let need = if flat < reach {
+                (a.y - goal.y) - (reach * reach - flat * flat).sqrt()
+            } else {
+                a.y - goal.y
+            };
+            *d = d.max(need);
+        }
+    }
+    if drop.iter().all(|&d| d <= 0.0) {
+        return;
+    }
+    let window = |f: usize| f.saturating_sub(BLEND_FRAMES)..(f + BLEND_FRAMES + 1).min(n);
+    let peak: Vec<f32> = (0..n)
+        .map(|f| drop[window(f)].iter().copied().fold(0.0, f32::max))
+        .collect();
+    for f in 0..n {
+        let r = window(f);
+        let mean = peak[r.clone()].iter().sum::<f32>() / r.len() as f32;
+        if mean <= 0.0 {
+            continue;
+        }
+        world(sk, pose, f, &mut w);
+        let parent_rot = sk.parent(hips).map_or(Quat::IDENTITY, |p| w[p].rotation);
+        let local = &mut pose.translations[f * pose.joints + hips];
+        *local -= parent_rot.conjugate() * Vec3::new(0.0, mean, 0.0);
+    }
+}
+
+/// Analytic two-bone IK: turns the upper and lower leg so the ankle reaches
+/// `goal` (as near as the leg's length allows), the knee staying in its
+/// bend plane; the foot keeps its world rotation. `w` is scratch.
+fn two_bone_ik(
+    sk: &Skeleton,
+    pose: &mut Pose,
+    f: usize,
+    [hip, knee, ankle]: [usize; 3],
+    goal: Vec3,
+    w: &mut Vec<Rigid>,
+) {
+    let parent_rot = |w: &[Rigid], j: usize| sk.parent(j).map_or(Quat::IDENTITY, |p| w[p].rotation);
+    world(sk, pose, f, w);
+    let foot_world = w[ankle].rotation;
+    let (a, b, c) = (
+        w[hip].translation,
+        w[knee].translation,
+        w[ankle].translation,
+    );
+    let (l1, l2) = (a.distance(b), b.distance(c));
+    let to_goal = goal - a;
+    let Some(u) = to_goal.try_normalize() else {
+        return;
+    };
+    let d = to_goal
+        .length()
+        .clamp((l1 - l2).abs() + 1e-5, l1 + l2 - 1e-5);
+    // The bend direction: the knee away from the hip-goal line; a straight
+    // leg bends forward (+Z, the rest facing).
+    let bend = (b - a) - u * (b - a).dot(u);
+    let v = bend
+        .try_normalize()
+        .or_else(|| (Vec3::Z - u * u.z).try_normalize())
+        .unwrap_or(Vec3::X);
+    let cos_a = ((l1 * l1 + d * d - l2 * l2) / (2.0 * l1 * d)).clamp(-1.0, 1.0);
+    let sin_a = (1.0 - cos_a * cos_a).max(0.0).sqrt();
+    let new_knee = a + (u * cos_a + v * sin_a) * l1;
+    let reach = a + u * d;
+    if let (Some(from), Some(to)) = ((b - a).try_normalize(), (new_knee - a).try_normalize()) {
+        let turned = (Quat::from_rotation_arc(from, to) * w[hip].rotation).normalize();
+        pose.rotations_mut(f)[hip] = (parent_rot(w, hip).conjugate() * turned).normalize();
+    }
+    world(sk, pose, f, w);
+    let (b1, c1) = (w[knee].translation, w[ankle].translation);
+    if let (Some(from), Some(to)) = ((c1 - b1).try_normalize(), (reach - b1).try_normalize()) {
+        let turned = (Quat::from_rotation_arc(from, to) * w[knee].rotation).normalize();
+        pose.rotations_mut(f)[knee] = (parent_rot(w, knee).conjugate() * turned).normalize();
+    }
+    world(sk, pose, f, w);
+    pose.rotations_mut(f)[ankle] = (parent_rot(w, ankle).conjugate() * foot_world).normalize();
+}

@@ -1,0 +1,230 @@
+//! Retargeting: a motion of one humanoid rig shown on another (the user's
+//! character), whatever its bone names, rest pose, bone rolls and size.
+//!
+//! 1. [`BoneMap`]: which joint plays which [`Humanoid`] bone, on each rig
+//!    (by name, [`bone_map::Convention`], or from a map file).
+//! 2. [`transfer`]: each mapped bone's rotation away from its rest pose,
+//!    taken in world space on the source and applied in world space on the
+//!    target, after turning the target's rest bone onto the source's rest
+//!    bone direction, so that a T-pose or an A-pose rig, and any bone roll,
+//!    shows the same motion. The hips travel scaled by the ratio of the hip
+//!    heights; bones without a match keep their rest pose; every target
+//!    bone keeps its own length (only the hips are translated).
+//! 3. [`foot_ik`]: through the contacts (the take's, or detected on the
+//!    source) each foot is held where the scaled source planted it, at the
+//!    target's own rest ankle height, by analytic two-bone IK on the leg.
+//!
+//! Everything here is pure: rigs come in as [`Character`]s (a skeleton,
+//! its rest rotations, its bone map), read from files by the exporters.
+
+pub mod bone_map;
+pub mod foot_ik;
+pub mod humanoid;
+pub mod transfer;
+
+use std::path::PathBuf;
+
+use glam::Quat;
+
+pub use bone_map::BoneMap;
+pub use humanoid::Humanoid;
+
+use crate::{Motion, Rigid, Skeleton};
+
+/// What can go wrong when retargeting; messages say what to do.
+#[derive(Debug, thiserror::Error)]
+pub enum RetargetError {
+    /// A rig lacks required humanoid bones (named); a map file names them.
+    #[error(
+        "{rig}: no joint found for the humanoid bones {bones}; name them in a map file (--map MAP.json: {{\"leftFoot\": \"node name\", ...}})"
+    )]
+    MissingBones { rig: String, bones: String },
+    /// A map file that cannot be read.
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// A map file that is not a JSON object of strings.
+    #[error("{}: not a bone map (a JSON object: humanoid bone -> node name): {message}", path.display())]
+    MapFile { path: PathBuf, message: String },
+    /// A map file key that is no humanoid bone.
+    #[error("{}: `{key}` is not a humanoid bone (known: {known})", path.display())]
+    MapUnknownBone {
+        path: PathBuf,
+        key: String,
+        known: String,
+    },
+    /// A map file naming a node the rig does not have.
+    #[error("{}: `{bone}` names the node \"{node}\", which the character does not have", path.display())]
+    MapUnknownNode {
+        path: PathBuf,
+        bone: String,
+        node: String,
+    },
+    /// Rest rotations that do not fit the skeleton, or a rig whose hips are
+    /// not above its ground.
+    #[error("{rig}: {message}")]
+    RestPose { rig: String, message: String },
+    /// The motion's skeleton is not the source rig's.
+    #[error("the motion has {motion} joints but the source rig has {rig}")]
+    SourceMismatch { motion: usize, rig: usize },
+    /// Contact flags that do not cover the motion's frames.
+    #[error("contact flags cover {flags} frames, the motion has {frames}")]
+    Contacts { flags: usize, frames: usize },
+    /// The retargeted motion could not be built (a bug, or NaN input).
+    #[error(transparent)]
+    Core(#[from] crate::Error),
+}
+
+/// A rig: its skeleton, the rest rotation of every joint (glTF nodes have
+/// them; BVH rests at identity) and which joint is which humanoid bone.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Character {
+    skeleton: Skeleton,
+    rest_rotations: Vec<Quat>,
+    map: BoneMap,
+    rest_world: Vec<Rigid>,
+}
+
+impl Character {
+    /// A rig; `name` names it in messages. Its hips must be above the
+    /// ground (y = 0) in the rest pose: the hip height scales the travel.
+    pub fn new(
+        name: &str,
+        skeleton: Skeleton,
+        rest_rotations: Vec<Quat>,
+        map: BoneMap,
+    ) -> Result<Self, RetargetError> {
+        let rest_pose = |message: String| RetargetError::RestPose {
+            rig: name.to_owned(),
+            message,
+        };
+        if rest_rotations.len() != skeleton.len() {
+            return Err(rest_pose(format!(
+                "{} rest rotations for {} joints",
+                rest_rotations.len(),
+                skeleton.len()
+            )));
+        }
+        if rest_rotations.iter().any(|q| !q.is_finite()) {
+            return Err(rest_pose("a rest rotation is not finite".into()));
+        }
+        let map = map.require(name)?;
+        let rest_rotations: Vec<Quat> = rest_rotations.iter().map(|q| q.normalize()).collect();
+        let offsets: Vec<_> = skeleton.joints().iter().map(|j| j.offset).collect();
+        let mut rest_world = Vec::new();
+        skeleton.world_from_local(&offsets, &rest_rotations, &mut rest_world);
+        let character = Self {
+            skeleton,
+            rest_rotations,
+            map,
+            rest_world,
+        };
+        let height = character.hip_height();
+        if height.is_nan() || height <= 1e-4 {
+            return Err(rest_pose(format!(
+                "the hips are at height {} m in the rest pose; a rig must stand on y = 0",
+                character.hip_height()
+            )));
+        }
+        Ok(character)
+    }
+
+    /// A BVH-style rig (rest at identity rotations), its bones found by
+    /// name.
+    pub fn detect(name: &str, skeleton: Skeleton) -> Result<Self, RetargetError> {
+        let map = BoneMap::detect(&skeleton, name)?;
+        let rest = vec![Quat::IDENTITY; skeleton.len()];
+        Self::new(name, skeleton, rest, map)
+    }
+
+    pub fn skeleton(&self) -> &Skeleton {
+        &self.skeleton
+    }
+
+    pub fn rest_rotations(&self) -> &[Quat] {
+        &self.rest_rotations
+    }
+
+    pub fn map(&self) -> &BoneMap {
+        &self.map
+    }
+
+    /// World transform of every joint in the rest pose.
+    pub fn rest_world(&self) -> &[Rigid] {
+        &self.rest_world
+    }
+
+    /// The joint of a required bone (always mapped: checked by [`Self::new`]).
+    fn required(&self, bone: Humanoid) -> usize {
+        self.map.get(bone).unwrap_or(0)
+    }
+
+    /// Height of the hips above y = 0 in the rest pose, metres.
+    pub fn hip_height(&self) -> f32 {
+        self.rest_world[self.required(Humanoid::Hips)].translation.y
+    }
+
+    /// Height of each ankle (the foot joint), left then right, in the rest
+    /// pose: where a planted foot's ankle is.
+    pub fn rest_ankle_heights(&self) -> [f32; 2] {
+        Humanoid::FEET.map(|f| self.rest_world[self.required(f)].translation.y)
+    }
+}
+
+/// How to retarget.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RetargetOptions {
+    /// Hold planted feet with IK ([`foot_ik`]).
+    pub foot_ik: bool,
+    /// Per foot (left, right), per frame of the source: whether the foot is
+    /// down; None: detected on the source ([`foot_ik::detect_contacts`]).
+    pub contacts: Option<[Vec<bool>; 2]>,
+}
+
+impl Default for RetargetOptions {
+    fn default() -> Self {
+        Self {
+            foot_ik: true,
+            contacts: None,
+        }
+    }
+}
+
+/// `motion` (on the `source` rig) on the `target` rig: [`transfer`], then
+/// [`foot_ik`] when `options.foot_ik`. The result has the target's
+/// skeleton, its frame rate and name are the source's.
+pub fn retarget(
+    motion: &Motion,
+    source: &Character,
+    target: &Character,
+    options: &RetargetOptions,
+) -> Result<Motion, RetargetError> {
+    let mut pose = transfer::transfer(motion, source, target)?;
+    if options.foot_ik {
+        let contacts = match &options.contacts {
+            Some(c) => {
+                for flags in c {
+                    if flags.len() != motion.frame_count() {
+                        return Err(RetargetError::Contacts {
+                            flags: flags.len(),
+                            frames: motion.frame_count(),
+                        });
+                    }
+                }
+                c.clone()
+            }
+            None => foot_ik::detect_contacts(motion, source),
+        };
+        foot_ik::plant_feet(&mut pose, motion, source, target, &contacts);
+    }
+    Ok(Motion::new(
+        motion.name(),
+        motion.fps(),
+        target.skeleton().clone(),
+        pose.translations,
+        pose.rotations,
+    )?)
+}

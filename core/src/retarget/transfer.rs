@@ -1,0 +1,215 @@
+//! The rotation transfer: for each humanoid bone both rigs have, the
+//! source bone's world rotation away from its canonical rest,
+//! `world_from_bone(t) * (turn_s * rest_world_from_bone)⁻¹`, applied to the
+//! target bone's canonical rest `turn_t * rest_world_from_bone`
+//! ([`rest_turns`]: each rig's rest turned to one T-pose). Working in world
+//! space makes the rigs' local frames (rolls, rest rotations, extra joints
+//! between the mapped ones) irrelevant; the turns make a T-pose, an A-pose
+//! and the dataset's rest (every bone along +X) agree.
+
+use glam::{Mat3, Quat, Vec3};
+
+use super::{Character, Humanoid, RetargetError};
+use crate::{Motion, Rigid};
+
+/// Local translations and rotations of every target joint, frame-major.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Pose {
+    pub joints: usize,
+    pub translations: Vec<Vec3>,
+    pub rotations: Vec<Quat>,
+}
+
+impl Pose {
+    /// One frame's local translations and rotations.
+    pub fn frame(&self, f: usize) -> (&[Vec3], &[Quat]) {
+        let r = f * self.joints..(f + 1) * self.joints;
+        (&self.translations[r.clone()], &self.rotations[r])
+    }
+
+    /// One frame's local rotations, to change.
+    pub fn rotations_mut(&mut self, f: usize) -> &mut [Quat] {
+        &mut self.rotations[f * self.joints..(f + 1) * self.joints]
+    }
+}
+
+/// Where the source's world positions land on the target: about the
+/// point under the hips at rest, scaled by the ratio of hip heights.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Travel {
+    /// Target hip height / source hip height.
+    pub scale: f32,
+    source_ground: Vec3,
+    target_ground: Vec3,
+}
+
+impl Travel {
+    pub fn new(source: &Character, target: &Character) -> Self {
+        let ground = |c: &Character| {
+            let h = c.rest_world()[c.required(Humanoid::Hips)].translation;
+            Vec3::new(h.x, 0.0, h.z)
+        };
+        Self {
+            scale: target.hip_height() / source.hip_height(),
+            source_ground: ground(source),
+            target_ground: ground(target),
+        }
+    }
+
+    /// A source world position as a target world position.
+    pub fn apply(&self, p: Vec3) -> Vec3 {
+        (p - self.source_ground) * self.scale + self.target_ground
+    }
+}
+
+/// One bone both rigs have.
+struct BonePair {
+    source: usize,
+    target: usize,
+    /// Target rest world rotation turned to the canonical pose:
+    /// `turn * target_rest_world`.
+    target_rest: Quat,
+    /// Inverse of the source's, likewise turned.
+    source_rest_inv: Quat,
+}
+
+/// The bone's direction in the canonical T-pose (facing +Z, Y up, the
+/// character's left towards +X), towards its first direction child.
+fn canonical_direction(bone: Humanoid) -> Vec3 {
+    use Humanoid::*;
+    match bone {
+        Hips | Spine | Chest | Neck | Head => Vec3::Y,
+        LeftShoulder | LeftUpperArm | LeftLowerArm | LeftHand => Vec3::X,
+        RightShoulder | RightUpperArm | RightLowerArm | RightHand => Vec3::NEG_X,
+        LeftFoot | RightFoot | LeftToes | RightToes => Vec3::Z,
+        LeftUpperLeg | RightUpperLeg | LeftLowerLeg | RightLowerLeg => Vec3::NEG_Y,
+    }
+}
+
+/// The pair of bones whose joints, left minus right, give the side axis
+/// of a torso bone: the legs for the hips, the arms above.
+fn side_pair(bone: Humanoid) -> Option<[[Humanoid; 2]; 2]> {
+    use Humanoid::*;
+    match bone {
+        Hips => Some([[LeftUpperLeg, RightUpperLeg], [LeftUpperLeg, RightUpperLeg]]),
+        Spine | Chest => Some([[LeftShoulder, RightShoulder], [LeftUpperArm, RightUpperArm]]),
+        _ => None,
+    }
+}
+
+/// The rest turn of each humanoid bone of a rig: the rotation that takes
+/// the bone's rest direction onto its canonical T-pose direction (for the
+/// hips, spine and chest a whole frame: up and side, so the facing is
+/// fixed too; for the limbs the shortest arc). A bone without a direction
+/// (hands, head, toes, or a missing child) takes the turn of the bone above.
+/// Turning both rigs to the same canonical pose is what makes their rest
+/// poses (T, A, the dataset's all-along-X) and bone rolls irrelevant.
+pub fn rest_turns(rig: &Character) -> [Quat; Humanoid::ALL.len()] {
+    let map = rig.map();
+    let pos = |j: usize| rig.rest_world()[j].translation;
+    let mut turns = [Quat::IDENTITY; Humanoid::ALL.len()];
+    for bone in Humanoid::ALL {
+        let inherited = bone.parent().map_or(Quat::IDENTITY, |p| turns[p.index()]);
+        let Some(j) = map.get(bone) else {
+            turns[bone.index()] = inherited;
+            continue;
+        };
+        let dir = bone
+            .direction_children()
+            .iter()
+            .find_map(|&c| map.get(c))
+            .and_then(|c| (pos(c) - pos(j)).try_normalize());
+        let Some(dir) = dir else {
+            turns[bone.index()] = inherited;
+            continue;
+        };
+        let side = side_pair(bone).and_then(|pairs| {
+            pairs.iter().find_map(|[l, r]| {
+                let v = pos(map.get(*l)?) - pos(map.get(*r)?);
+                (v - dir * v.dot(dir)).try_normalize()
+            })
+        });
+        turns[bone.index()] = match side {
+            // The frame (side, up, forward) onto (X, Y, Z).
+            Some(side) => {
+                let frame = Mat3::from_cols(side, dir, side.cross(dir));
+                Quat::from_mat3(&frame.transpose()).normalize()
+            }
+            None => Quat::from_rotation_arc(dir, canonical_direction(bone)),
+        };
+    }
+    turns
+}
+
+/// The transferred pose of every frame of `motion` (on `source`) on
+/// `target`, before any foot IK.
+pub fn transfer(
+    motion: &Motion,
+    source: &Character,
+    target: &Character,
+) -> Result<Pose, RetargetError> {
+    if motion.skeleton().len() != source.skeleton().len() {
+        return Err(RetargetError::SourceMismatch {
+            motion: motion.skeleton().len(),
+            rig: source.skeleton().len(),
+        });
+    }
+    let tsk = target.skeleton();
+    let nj = tsk.len();
+    let (turns_s, turns_t) = (rest_turns(source), rest_turns(target));
+    // Which bone pair drives each target joint.
+    let mut driver: Vec<Option<BonePair>> = (0..nj).map(|_| None).collect();
+    for bone in Humanoid::ALL {
+        if let (Some(js), Some(jt)) = (source.map().get(bone), target.map().get(bone)) {
+            driver[jt] = Some(BonePair {
+                source: js,
+                target: jt,
+                target_rest: (turns_t[bone.index()] * target.rest_world()[jt].rotation).normalize(),
+                source_rest_inv: (turns_s[bone.index()] * source.rest_world()[js].rotation)
+                    .normalize()
+                    .conjugate(),
+            });
+        }
+    }
+    let hips_s = source.required(Humanoid::Hips);
+    let hips_t = target.required(Humanoid::Hips);
+    let travel = Travel::new(source, target);
+    let offsets: Vec<Vec3> = tsk.joints().iter().map(|j| j.offset).collect();
+
+    let frames = motion.frame_count();
+    let mut pose = Pose {
+        joints: nj,
+        translations: Vec::with_capacity(frames * nj),
+        rotations: Vec::with_capacity(frames * nj),
+    };
+    let mut world_s: Vec<Rigid> = Vec::new();
+    let mut world_t: Vec<Rigid> = Vec::with_capacity(nj);
+    for f in 0..frames {
+        motion.world_transforms(f, &mut world_s);
+        world_t.clear();
+        for j in 0..nj {
+            let parent = tsk.parent(j).map(|p| world_t[p]);
+            let parent_rot = parent.map_or(Quat::IDENTITY, |p| p.rotation);
+            let rotation = match &driver[j] {
+                Some(d) => {
+                    debug_assert_eq!(d.target, j);
+                    let delta = world_s[d.source].rotation * d.source_rest_inv;
+                    let world = (delta * d.target_rest).normalize();
+                    (parent_rot.conjugate() * world).normalize()
+                }
+                None => target.rest_rotations()[j],
+            };
+            let translation = if j == hips_t {
+                let p = travel.apply(world_s[hips_s].translation);
+                parent.map_or(p, |w| w.inverse().transform_point(p))
+            } else {
+                offsets[j]
+            };
+            let local = Rigid::new(rotation, translation);
+            world_t.push(parent.map_or(local, |p| p.mul(&local)));
+            pose.translations.push(translation);
+            pose.rotations.push(rotation);
+        }
+    }
+    Ok(pose)
+}

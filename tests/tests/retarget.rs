@@ -1,0 +1,457 @@
+//! Retargeting onto rigs made here from the project's own skeleton:
+//! renamed (Mixamo, Unreal, Rigify, VRoid), rest pose changed (A-pose,
+//! bones rolled, scaled, longer legs). Checks: identity, world bone
+//! directions, bone lengths, planted feet, stride.
+
+#![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
+
+use fingerwalk_core::bvh::{self, ReadOptions};
+use fingerwalk_core::features::runs;
+use fingerwalk_core::retarget::bone_map::Convention;
+use fingerwalk_core::retarget::{
+    BoneMap, Character, Humanoid, RetargetError, RetargetOptions, retarget,
+};
+use fingerwalk_core::synth::{self, Model, SynthRequest};
+use fingerwalk_core::{Joint, Motion, Quat, Skeleton, Vec3};
+use fingerwalk_tests::walking_bvh;
+
+fn fixture() -> Motion {
+    bvh::parse(&walking_bvh(90), "walk", ReadOptions::default()).unwrap()
+}
+
+/// A test rig: a skeleton and its rest rotations.
+#[derive(Clone)]
+struct Rig {
+    joints: Vec<Joint>,
+    rest: Vec<Quat>,
+}
+
+impl Rig {
+    fn of(sk: &Skeleton) -> Self {
+        Self {
+            joints: sk.joints().to_vec(),
+            rest: vec![Quat::IDENTITY; sk.len()],
+        }
+    }
+
+    fn find(&self, name: &str) -> usize {
+        self.joints.iter().position(|j| j.name == name).unwrap()
+    }
+
+    fn character(&self) -> Character {
+        let sk = Skeleton::new(self.joints.clone()).unwrap();
+        let map = BoneMap::detect(&sk, "test rig").unwrap();
+        Character::new("test rig", sk, self.rest.clone(), map).unwrap()
+    }
+
+    /// Renames every joint the convention names (the others keep theirs).
+    fn renamed(mut self, convention: Convention, prefix: &str) -> Self {
+        let sk = Skeleton::new(self.joints.clone()).unwrap();
+        let own = BoneMap::from_convention(&sk, Convention::Fingerwalk);
+        for (bone, j) in own.iter() {
+            self.joints[j].name = format!("{prefix}{}", convention.name_of(bone).unwrap());
+        }
+        self
+    }
+
+    /// Turns joint `j`'s rest frame by `r` without moving any joint: its
+    /// children's offsets and rest rotations are turned back.
+    fn reframe(&mut self, j: usize, r: Quat) {
+        self.rest[j] = (self.rest[j] * r).normalize();
+        for c in 0..self.joints.len() {
+            if self.joints[c].parent == Some(j) {
+                self.joints[c].offset = r.conjugate() * self.joints[c].offset;
+                self.rest[c] = (r.conjugate() * self.rest[c]).normalize();
+            }
+        }
+    }
+
+    /// Every joint with a child rolled about its bone by +90 or -90 degrees
+    /// (alternating).
+    fn rolled(mut self) -> Self {
+        for j in 0..self.joints.len() {
+            let Some(c) = (0..self.joints.len()).find(|&c| self.joints[c].parent == Some(j)) else {
+                continue;
+            };
+            let Some(axis) = self.joints[c].offset.try_normalize() else {
+                continue;
+            };
+            let angle = if j % 2 == 0 { 90f32 } else { -90f32 };
+            self.reframe(j, Quat::from_axis_angle(axis, angle.to_radians()));
+        }
+        self
+    }
+
+    /// Arms 45 degrees down from the T-pose (an A-pose), by rest rotations.
+    fn a_pose(mut self) -> Self {
+        for (name, sign) in [("UpperArm_L", -1.0f32), ("UpperArm_R", 1.0)] {
+            let j = self.find(name);
+            self.rest[j] = Quat::from_rotation_z(sign * 45f32.to_radians()) * self.rest[j];
+        }
+        self
+    }
+
+    fn scaled(mut self, s: f32) -> Self {
+        for j in &mut self.joints {
+            j.offset *= s;
+        }
+        self
+    }
+
+    /// Thigh and shin 1.3 times as long, the hips raised to match.
+    fn longer_legs(mut self) -> Self {
+        let mut extra = 0.0;
+        for name in ["LowerLeg_L", "Foot_L", "LowerLeg_R", "Foot_R"] {
+            let j = self.find(name);
+            if name.ends_with("_L") {
+                extra += self.joints[j].offset.length() * 0.3;
+            }
+            self.joints[j].offset *= 1.3;
+        }
+        let hips = self.find("Hips");
+        self.joints[hips].offset.y += extra;
+        self
+    }
+}
+
+/// The bones with a direction, as pairs of humanoid bones.
+const PAIRS: [(Humanoid, Humanoid); 15] = {
+    use Humanoid::*;
+    [
+        (Hips, Spine),
+        (Spine, Chest),
+        (Chest, Neck),
+        (Neck, Head),
+        (LeftUpperArm, LeftLowerArm),
+        (LeftLowerArm, LeftHand),
+        (RightUpperArm, RightLowerArm),
+        (RightLowerArm, RightHand),
+        (LeftUpperLeg, LeftLowerLeg),
+        (LeftLowerLeg, LeftFoot),
+        (LeftFoot, LeftToes),
+        (RightUpperLeg, RightLowerLeg),
+        (RightLowerLeg, RightFoot),
+        (RightFoot, RightToes),
+        (LeftShoulder, LeftUpperArm),
+    ]
+};
+
+/// The largest angle (degrees) between a source bone and its target bone
+/// over every frame, skipping `skip` bones.
+fn worst_direction_deg(
+    src: &Motion,
+    src_map: &BoneMap,
+    out: &Motion,
+    out_map: &BoneMap,
+    skip: &[Humanoid],
+) -> f32 {
+    let (ps, pt) = (src.world_positions(), out.world_positions());
+    let (ns, nt) = (src.skeleton().len(), out.skeleton().len());
+    let mut worst = 0f32;
+    let mut checked = 0;
+    for f in 0..src.frame_count() {
+        for (a, b) in PAIRS {
+            if skip.contains(&a) {
+                continue;
+            }
+            let (Some(sa), Some(sb), Some(ta), Some(tb)) = (
+                src_map.get(a),
+                src_map.get(b),
+                out_map.get(a),
+                out_map.get(b),
+            ) else {
+                continue;
+            };
+            let ds = (ps[f * ns + sb] - ps[f * ns + sa]).normalize();
+            let dt = (pt[f * nt + tb] - pt[f * nt + ta]).normalize();
+            worst = worst.max(ds.dot(dt).clamp(-1.0, 1.0).acos().to_degrees());
+            checked += 1;
+        }
+    }
+    assert!(checked >= 5 * src.frame_count(), "{checked} bone checks");
+    worst
+}
+
+/// The largest change (metres) of any bone's length on any frame against
+/// the target's rest.
+fn worst_length_change(out: &Motion, target: &Character) -> f32 {
+    let sk = out.skeleton();
+    let rest: Vec<Vec3> = target.rest_world().iter().map(|w| w.translation).collect();
+    let p = out.world_positions();
+    let nj = sk.len();
+    let hips = target.map().get(Humanoid::Hips).unwrap();
+    let mut worst = 0f32;
+    for f in 0..out.frame_count() {
+        for j in 0..nj {
+            let Some(parent) = sk.parent(j) else { continue };
+            if j == hips {
+                continue;
+            }
+            let now = p[f * nj + j].distance(p[f * nj + parent]);
+            worst = worst.max((now - rest[j].distance(rest[parent])).abs());
+        }
+    }
+    worst
+}
+
+fn no_ik() -> RetargetOptions {
+    RetargetOptions {
+        foot_ik: false,
+        contacts: None,
+    }
+}
+
+#[test]
+fn onto_its_own_skeleton_is_the_identity() {
+    let src = fixture();
+    let rig = Character::detect("fixture", src.skeleton().clone()).unwrap();
+    let out = retarget(&src, &rig, &rig, &no_ik()).unwrap();
+    let (a, b) = (src.world_positions(), out.world_positions());
+    let worst = a
+        .iter()
+        .zip(&b)
+        .map(|(p, q)| p.distance(*q))
+        .fold(0f32, f32::max);
+    assert!(worst < 1e-6, "identity moved a joint by {worst} m");
+    assert_eq!(out.frame_count(), src.frame_count());
+    assert_eq!(out.fps(), src.fps());
+}
+
+#[test]
+fn renamed_and_reposed_rigs_show_the_same_bone_directions() {
+    let src = fixture();
+    let source = Character::detect("fixture", src.skeleton().clone()).unwrap();
+    let base = Rig::of(src.skeleton());
+    let cases: Vec<(&str, Rig)> = vec![
+        (
+            "mixamo",
+            base.clone().renamed(Convention::Mixamo, "mixamorig7:"),
+        ),
+        (
+            "unreal a-pose",
+            base.clone().a_pose().renamed(Convention::Unreal, ""),
+        ),
+        (
+            "rigify rolled",
+            base.clone().rolled().renamed(Convention::Rigify, ""),
+        ),
+        ("vroid", base.clone().renamed(Convention::Vroid, "")),
+        ("scaled 0.5", base.clone().scaled(0.5).rolled()),
+        ("scaled 1.3 a-pose", base.clone().scaled(1.3).a_pose()),
+        (
+            "longer legs",
+            base.clone()
+                .longer_legs()
+                .renamed(Convention::Mixamo, "mixamorig:"),
+        ),
+        (
+            "everything",
+            base.clone().longer_legs().a_pose().rolled().scaled(1.3),
+        ),
+    ];
+    for (what, rig) in cases {
+        let target = rig.character();
+        let out = retarget(&src, &source, &target, &no_ik()).unwrap();
+        let deg = worst_direction_deg(&src, source.map(), &out, target.map(), &[]);
+        assert!(
+            deg < 0.5,
+            "{what}: a bone is {deg} degrees off the source's"
+        );
+        let dl = worst_length_change(&out, &target);
+        assert!(dl < 1e-5, "{what}: a bone's length changed by {dl} m");
+    }
+}
+
+#[test]
+fn the_hips_travel_with_the_hip_height() {
+    let src = fixture();
+    let source = Character::detect("fixture", src.skeleton().clone()).unwrap();
+    let target = Rig::of(src.skeleton()).scaled(0.5).character();
+    let out = retarget(&src, &source, &target, &no_ik()).unwrap();
+    let hips = source.map().get(Humanoid::Hips).unwrap();
+    let (a, b) = (src.world_positions(), out.world_positions());
+    let nj = src.skeleton().len();
+    let last = src.frame_count() - 1;
+    let travel = |p: &[Vec3]| p[last * nj + hips] - p[hips];
+    let ratio = travel(&b).length() / travel(&a).length();
+    assert!((ratio - 0.5).abs() < 1e-4, "travel ratio {ratio}");
+}
+
+#[test]
+fn missing_bones_are_named() {
+    let src = fixture();
+    let mut rig = Rig::of(src.skeleton());
+    let foot = rig.find("Foot_L");
+    rig.joints[foot].name = "LeftAnkleThing".into();
+    let sk = Skeleton::new(rig.joints).unwrap();
+    let e = BoneMap::detect(&sk, "robot.glb").unwrap_err();
+    assert!(matches!(e, RetargetError::MissingBones { .. }));
+    let msg = e.to_string();
+    assert!(
+        msg.contains("robot.glb") && msg.contains("leftFoot"),
+        "{msg}"
+    );
+    assert!(msg.contains("--map"), "{msg}");
+    // A map file names it.
+    let path = std::path::Path::new("robot.map.json");
+    let map = BoneMap::with_map_json(&sk, r#"{"leftFoot": "LeftAnkleThing"}"#, path).unwrap();
+    assert_eq!(map.get(Humanoid::LeftFoot), sk.find("LeftAnkleThing"));
+    let e = BoneMap::with_map_json(&sk, r#"{"leftFoot": "Nope"}"#, path).unwrap_err();
+    assert!(e.to_string().contains("Nope"), "{e}");
+    let e = BoneMap::with_map_json(&sk, r#"{"leftFut": "Foot_R"}"#, path).unwrap_err();
+    assert!(e.to_string().contains("leftFut"), "{e}");
+    let e = BoneMap::with_map_json(&sk, "[1, 2]", path).unwrap_err();
+    assert!(e.to_string().starts_with("robot.map.json: "), "{e}");
+}
+
+/// A synthesized walk from the sample session, and its contacts.
+fn synthesized_walk() -> (Motion, [Vec<bool>; 2]) {
+    let model = Model::builtin().unwrap();
+    let root = fingerwalk_tests::workspace_root();
+    let session =
+        fingerwalk_core::session::Session::load(&root.join("samples/walk.fwalk.json")).unwrap();
+    let r = synth::synthesize(&model, &SynthRequest::new(&session)).unwrap();
+    let contacts = [0, 1].map(|k| r.inputs.iter().map(|f| f.contact[k]).collect());
+    (r.cleaned, contacts)
+}
+
+/// Per foot: the mean ankle position over each contact (frames inside it,
+/// past the fade), and the mean skate (metres per frame) over contacts.
+fn plants(m: &Motion, ankles: [usize; 2], contacts: &[Vec<bool>; 2]) -> ([Vec<Vec3>; 2], f32) {
+    let p = m.world_positions();
+    let nj = m.skeleton().len();
+    let mut skate = (0.0, 0);
+    let means = [0, 1].map(|k| {
+        runs(&contacts[k], true)
+            .into_iter()
+            .filter(|(a, b)| b - a >= 4)
+            .map(|(a, b)| {
+                for f in a..b - 1 {
+                    let d = p[(f + 1) * nj + ankles[k]] - p[f * nj + ankles[k]];
+                    skate.0 += Vec3::new(d.x, 0.0, d.z).length();
+                    skate.1 += 1;
+                }
+                (a..b).map(|f| p[f * nj + ankles[k]]).sum::<Vec3>() / (b - a) as f32
+            })
+            .collect()
+    });
+    (means, skate.0 / skate.1.max(1) as f32)
+}
+
+#[test]
+fn planted_feet_stay_planted_at_the_targets_ankle_height() {
+    let (src, contacts) = synthesized_walk();
+    let source = Character::detect("model", src.skeleton().clone()).unwrap();
+    let feet = |c: &Character| Humanoid::FEET.map(|f| c.map().get(f).unwrap());
+    let (src_plants, src_skate) = plants(&src, feet(&source), &contacts);
+    // Targets that stand in their rest pose (the dataset's skeleton rests
+    // with every bone along +X): the fixture's T-pose skeleton.
+    let base = Rig::of(fixture().skeleton());
+    let options = RetargetOptions {
+        foot_ik: true,
+        contacts: Some(contacts.clone()),
+    };
+    for (what, rig) in [
+        ("scaled 0.5", base.clone().scaled(0.5).rolled()),
+        ("scaled 1.3", base.clone().scaled(1.3).a_pose()),
+        (
+            "longer legs",
+            base.clone().longer_legs().renamed(Convention::Unreal, ""),
+        ),
+    ] {
+        let target = rig.character();
+        let out = retarget(&src, &source, &target, &options).unwrap();
+        let ratio = target.hip_height() / source.hip_height();
+        // Height: every contact frame's ankle at the rest ankle height.
+        let p = out.world_positions();
+        let nj = out.skeleton().len();
+        let rest = target.rest_ankle_heights();
+        let mut worst = 0f32;
+        for k in 0..2 {
+            for (f, &down) in contacts[k].iter().enumerate() {
+                if down {
+                    let y = p[f * nj + feet(&target)[k]].y;
+                    worst = worst.max((y - rest[k]).abs());
+                }
+            }
+        }
+        assert!(
+            worst < 0.005,
+            "{what}: a planted ankle is {worst} m off its rest height"
+        );
+        // Upright: the head above the hips above both ankles, every frame;
+        // the left foot on the character's left (+X at rest, facing +Z).
+        let j = |b: Humanoid| target.map().get(b).unwrap();
+        for f in 0..out.frame_count() {
+            let y = |b| p[f * nj + j(b)].y;
+            assert!(
+                y(Humanoid::Head) > y(Humanoid::Hips) + 0.2 * ratio,
+                "{what}: frame {f}"
+            );
+            for foot in Humanoid::FEET {
+                assert!(
+                    y(Humanoid::Hips) > y(foot) + 0.4 * ratio,
+                    "{what}: frame {f}"
+                );
+            }
+        }
+        // Skate: no worse than the source's, scaled.
+        let (out_plants, out_skate) = plants(&out, feet(&target), &contacts);
+        assert!(
+            out_skate <= src_skate * ratio + 1e-4,
+            "{what}: skate {out_skate} m/frame, source {src_skate} (x {ratio})"
+        );
+        // Stride: successive plants of each foot, scaled with the hips.
+        for k in 0..2 {
+            assert!(src_plants[k].len() >= 3, "{} plants", src_plants[k].len());
+            for i in 1..src_plants[k].len() {
+                let flat = |v: Vec3| Vec3::new(v.x, 0.0, v.z);
+                let s = flat(src_plants[k][i] - src_plants[k][i - 1]).length();
+                let t = flat(out_plants[k][i] - out_plants[k][i - 1]).length();
+                if s > 0.2 {
+                    let r = t / s / ratio;
+                    assert!(
+                        (r - 1.0).abs() < 0.02,
+                        "{what}: stride ratio {r} of the hip ratio"
+                    );
+                }
+            }
+        }
+        // The upper body still follows the source exactly.
+        let deg = worst_direction_deg(
+            &src,
+            source.map(),
+            &out,
+            target.map(),
+            &[
+                Humanoid::LeftUpperLeg,
+                Humanoid::LeftLowerLeg,
+                Humanoid::LeftFoot,
+                Humanoid::RightUpperLeg,
+                Humanoid::RightLowerLeg,
+                Humanoid::RightFoot,
+            ],
+        );
+        assert!(deg < 0.5, "{what}: an upper-body bone is {deg} degrees off");
+        assert!(worst_length_change(&out, &target) < 1e-5, "{what}: lengths");
+    }
+}
+
+#[test]
+fn detected_contacts_on_a_synthesized_walk() {
+    let (src, contacts) = synthesized_walk();
+    let source = Character::detect("model", src.skeleton().clone()).unwrap();
+    let detected = fingerwalk_core::retarget::foot_ik::detect_contacts(&src, &source);
+    for k in 0..2 {
+        let agree = detected[k]
+            .iter()
+            .zip(&contacts[k])
+            .filter(|(a, b)| a == b)
+            .count();
+        let frac = agree as f32 / src.frame_count() as f32;
+        assert!(
+            frac > 0.8,
+            "foot {k}: the detector agrees on {frac} of frames"
+        );
+    }
+}
