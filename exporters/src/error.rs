@@ -23,6 +23,13 @@ pub enum Error {
     /// A glTF file that cannot be read back as a motion.
     #[error("{}: {message}", path.display())]
     Read { path: PathBuf, message: String },
+    /// A file that cannot be used as a character (no skin, several skins
+    /// and none chosen, joints that do not form one skeleton).
+    #[error("{}: {message}", path.display())]
+    Character { path: PathBuf, message: String },
+    /// The character or the motion has no humanoid, or a map file is bad.
+    #[error(transparent)]
+    Retarget(#[from] fingerwalk_core::retarget::RetargetError),
     /// A clip without frames: nothing to export.
     #[error("clip '{0}' has no frames: nothing to export")]
     EmptyClip(String),

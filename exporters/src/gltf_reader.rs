@@ -32,7 +32,7 @@ pub fn read_file(path: &Path) -> Result<Motion> {
 /// at all (a PNG renamed, a truncated download): say so, rather than let
 /// the parser fall back to JSON and report "expected value at line 1".
 /// Only for files named `.glb`: [`read_slice`] takes either kind.
-fn check_glb_magic(bytes: &[u8]) -> std::result::Result<(), &'static str> {
+pub(crate) fn check_glb_magic(bytes: &[u8]) -> std::result::Result<(), &'static str> {
     match bytes.get(..4) {
         None => Err("not a binary glTF file (shorter than its header)"),
         Some(magic) if magic != b"glTF" => {
@@ -47,15 +47,7 @@ fn check_glb_magic(bytes: &[u8]) -> std::result::Result<(), &'static str> {
 /// are resolved from (a GLB with an embedded BIN chunk reads no file). Split
 /// from [`read_file`] so the reader can be fuzzed and tested from memory.
 pub fn read_slice(bytes: &[u8], path: &Path) -> Result<Motion> {
-    check_glb_header(bytes).map_err(|m| bad(path, m))?;
-    // Parsed without validation first: the validator itself indexes the
-    // accessors with each mesh's POSITION attribute unchecked (a panic on a
-    // bad index, found by fuzzing), so those are checked before it runs.
-    let gltf::Gltf { document, blob } =
-        gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| bad(path, e.to_string()))?;
-    check_position_accessors(document.as_json()).map_err(|m| bad(path, m))?;
-    let document =
-        gltf::Document::from_json(document.into_json()).map_err(|e| bad(path, e.to_string()))?;
+    let (document, blob) = parse_document(bytes, path)?;
     let mut buffers = Vec::new();
     for buffer in document.buffers() {
         let data = match buffer.source() {
@@ -77,6 +69,25 @@ pub fn read_slice(bytes: &[u8], path: &Path) -> Result<Motion> {
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
     from_document(&document, &buffers, &name).map_err(|m| bad(path, m))
+}
+
+/// The validated document of a `.glb` or `.gltf`'s bytes, and the GLB's
+/// BIN chunk if it has one; buffers are not read. `path` names the file in
+/// messages. Shared with [`crate::character`], which needs only the nodes.
+pub(crate) fn parse_document(
+    bytes: &[u8],
+    path: &Path,
+) -> Result<(gltf::Document, Option<Vec<u8>>)> {
+    check_glb_header(bytes).map_err(|m| bad(path, m))?;
+    // Parsed without validation first: the validator itself indexes the
+    // accessors with each mesh's POSITION attribute unchecked (a panic on a
+    // bad index, found by fuzzing), so those are checked before it runs.
+    let gltf::Gltf { document, blob } =
+        gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| bad(path, e.to_string()))?;
+    check_position_accessors(document.as_json()).map_err(|m| bad(path, m))?;
+    let document =
+        gltf::Document::from_json(document.into_json()).map_err(|e| bad(path, e.to_string()))?;
+    Ok((document, blob))
 }
 
 /// The GLB header's total length must cover the 12-byte header itself: the

@@ -7,10 +7,13 @@
 //! - [`gltf_writer`]: glTF 2.0 (`.glb`, or `.gltf` + `.bin`) with a node per
 //!   joint, a skin, the generated body mesh ([`body`]) and the animation;
 //!   [`gltf_reader`] reads an animation back (for `diff` and the tests);
+//! - [`character`]: the user's character (`.glb`, `.gltf`, `.bvh`) as a
+//!   rig to retarget onto ([`fingerwalk_core::retarget`]);
 //! - [`render`]: the software renderer of the editor's viewport and of the
 //!   PNG frames (body, footprints, root path; preset and orbit cameras).
 
 pub mod body;
+pub mod character;
 pub mod cycle;
 mod error;
 pub mod export;

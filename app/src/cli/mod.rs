@@ -12,6 +12,7 @@ mod pad_server;
 mod peak_memory;
 mod plot_contacts;
 mod render;
+mod retarget;
 mod session_from_bvh;
 mod synth;
 
@@ -130,6 +131,38 @@ pub enum Command {
         /// For a folder of sessions: worker threads (default: every core).
         #[arg(long)]
         jobs: Option<usize>,
+        /// Show the take on this character (.glb, .gltf or .bvh): its
+        /// skeleton, the feet held through the session's contacts.
+        #[arg(long)]
+        character: Option<PathBuf>,
+        /// With --character: a bone map (JSON: humanoid bone -> node name).
+        #[arg(long, requires = "character")]
+        map: Option<PathBuf>,
+        /// With --character: which skin of a character with several.
+        #[arg(long, requires = "character")]
+        skin: Option<usize>,
+    },
+    /// Shows a take (.bvh, .glb, .gltf) on your own humanoid character
+    /// (.glb, .gltf or .bvh): .glb, .gltf (+ .bin) or .bvh out.
+    Retarget {
+        /// The take: a .bvh, or the first animation of a .glb / .gltf.
+        input: PathBuf,
+        /// The character whose skeleton the take is shown on.
+        #[arg(long)]
+        character: PathBuf,
+        /// A bone map (JSON: humanoid bone -> node name) for bones not
+        /// found by name.
+        #[arg(long)]
+        map: Option<PathBuf>,
+        /// Which skin of a character with several (its index).
+        #[arg(long)]
+        skin: Option<usize>,
+        /// Output file; the format follows the extension.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Print one line: frames, joints, retargeting time, peak memory.
+        #[arg(long)]
+        stats: bool,
     },
     /// Re-synthesizes mocap takes from their sessions and measures the result.
     Eval {
@@ -319,6 +352,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             fps,
             format,
             jobs,
+            character,
+            map,
+            skin,
         }) => synth::run(synth::Args {
             session: &session,
             output: &output,
@@ -328,6 +364,28 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             fps,
             format,
             jobs,
+            character: character.as_deref().map(|c| retarget::Target {
+                character: c,
+                map: map.as_deref(),
+                skin,
+            }),
+        }),
+        Some(Command::Retarget {
+            input,
+            character,
+            map,
+            skin,
+            output,
+            stats,
+        }) => retarget::run(retarget::Args {
+            input: &input,
+            output: &output,
+            target: retarget::Target {
+                character: &character,
+                map: map.as_deref(),
+                skin,
+            },
+            stats,
         }),
         Some(Command::Eval {
             bvh,

@@ -36,10 +36,18 @@ pub struct Args<'a> {
     pub format: Option<Format>,
     /// Batch mode: worker threads (default: every core).
     pub jobs: Option<usize>,
+    /// Show the take on this character (one session only).
+    pub character: Option<super::retarget::Target<'a>>,
 }
 
 pub fn run(a: Args<'_>) -> anyhow::Result<()> {
     if a.session.is_dir() {
+        if a.character.is_some() {
+            bail!(
+                "--character is for one session; {} is a folder",
+                a.session.display()
+            );
+        }
         return run_batch(&a);
     }
     if a.format.is_some() || a.jobs.is_some() {
@@ -50,10 +58,20 @@ pub fn run(a: Args<'_>) -> anyhow::Result<()> {
     }
     let format = Format::motion_file_from_path(a.output)?;
     let session = Session::load(a.session)?;
+    // The character is read before the synthesis: a bad one fails fast.
+    let character = a.character.map(|t| t.load()).transpose()?;
     let load_start = Instant::now();
     let model = model_arg::load(a.model)?;
     let load_time = load_start.elapsed();
-    let result = synthesize(&model, &session, a.session, a.raw)?;
+    let mut result = synthesize(&model, &session, a.session, a.raw)?;
+    if let Some(target) = &character {
+        // The session's contacts hold the feet on the character too.
+        let contacts: [Vec<bool>; 2] =
+            [0, 1].map(|k| result.inputs.iter().map(|f| f.contact[k]).collect());
+        result.cleaned =
+            super::retarget::onto_character(&result.cleaned, target, Some(contacts.clone()))?;
+        result.raw = super::retarget::onto_character(&result.raw, target, Some(contacts))?;
+    }
     let written = write(&result, a.output, format, &a)?;
     let frames = result.raw.frame_count();
     if a.stats {

@@ -1,0 +1,128 @@
+//! `fingerwalk retarget IN(.bvh|.glb|.gltf) --character CHAR(.glb|.gltf|.bvh)
+//! [--map MAP.json] [--skin N] -o OUT(.glb|.gltf|.bvh) [--stats]`, and the
+//! `--character` option of `synth`: a motion shown on the user's rig
+//! ([`fingerwalk_core::retarget`]).
+
+use std::path::Path;
+use std::time::Instant;
+
+use anyhow::bail;
+use fingerwalk_core::retarget::{self, BoneMap, Character, RetargetOptions};
+use fingerwalk_core::{FileKind, Motion, Quat, bvh};
+use fingerwalk_exporters::character::{self, CharacterOptions};
+use fingerwalk_exporters::export::{ExportOptions, Format, Take, write_motion};
+use fingerwalk_exporters::gltf_reader;
+
+use super::{export, peak_memory};
+
+/// The character options of the command line.
+#[derive(Clone, Copy, Debug)]
+pub struct Target<'a> {
+    pub character: &'a Path,
+    pub map: Option<&'a Path>,
+    pub skin: Option<usize>,
+}
+
+impl Target<'_> {
+    /// Reads the character; errors name its file (or the map file).
+    pub fn load(&self) -> anyhow::Result<Character> {
+        Ok(character::read_character(
+            self.character,
+            &CharacterOptions {
+                map: self.map,
+                skin: self.skin,
+            },
+        )?)
+    }
+}
+
+pub struct Args<'a> {
+    pub input: &'a Path,
+    pub output: &'a Path,
+    pub target: Target<'a>,
+    pub stats: bool,
+}
+
+pub fn run(a: Args<'_>) -> anyhow::Result<()> {
+    // Checked before reading, so a typo fails fast and nothing is written.
+    let format = Format::motion_file_from_path(a.output)?;
+    export::refuse_overwriting_input(a.input, a.output)?;
+    export::refuse_overwriting_input(a.target.character, a.output)?;
+    let motion = read_motion(a.input)?;
+    let source = source_rig(a.input, &motion)?;
+    let target = a.target.load()?;
+    let start = Instant::now();
+    let out = retarget::retarget(&motion, &source, &target, &RetargetOptions::default())?;
+    let secs = start.elapsed().as_secs_f64();
+    let options = ExportOptions {
+        format,
+        ..Default::default()
+    };
+    let written = write_motion(&Take::new(&out), a.output, &options)?;
+    if a.stats {
+        println!(
+            "frames {}  joints {} -> {}  retarget {:.1} ms  {}",
+            motion.frame_count(),
+            motion.skeleton().len(),
+            out.skeleton().len(),
+            secs * 1e3,
+            peak_memory::describe()
+        );
+    }
+    eprintln!(
+        "wrote {written}, on {} ({} joints)",
+        a.target.character.display(),
+        out.skeleton().len()
+    );
+    Ok(())
+}
+
+/// A take to retarget: a BVH, or the first animation of a glTF.
+fn read_motion(input: &Path) -> anyhow::Result<Motion> {
+    let motion = match FileKind::from_path(input) {
+        Some(FileKind::Bvh) => bvh::read_file(input, bvh::ReadOptions::default())?,
+        Some(FileKind::Glb | FileKind::Gltf) => gltf_reader::read_file(input)?,
+        _ => bail!(
+            "{}: not a motion file (expected .bvh, .glb or .gltf)",
+            input.display()
+        ),
+    };
+    if motion.frame_count() == 0 {
+        bail!("{}: the take has no frames", input.display());
+    }
+    Ok(motion)
+}
+
+/// The rig of the input take: its skeleton, its bones by name, and its rest
+/// rotations (identity for BVH; a glTF's node rotations, by joint name).
+fn source_rig(input: &Path, motion: &Motion) -> anyhow::Result<Character> {
+    let sk = motion.skeleton().clone();
+    let mut rest = vec![Quat::IDENTITY; sk.len()];
+    if FileKind::from_path(input).is_some_and(|k| k != FileKind::Bvh)
+        && let Ok((rig, rig_rest)) = character::gltf_skeleton(input, None)
+    {
+        for (j, joint) in sk.joints().iter().enumerate() {
+            if let Some(k) = rig.find(&joint.name) {
+                rest[j] = rig_rest[k];
+            }
+        }
+    }
+    let name = input.display().to_string();
+    let map = BoneMap::detect(&sk, &name)?;
+    Ok(Character::new(&name, sk, rest, map)?)
+}
+
+/// `motion` (on the synthesis model's skeleton) on the user's character,
+/// its feet held through `contacts` (per foot, per frame).
+pub fn onto_character(
+    motion: &Motion,
+    target: &Character,
+    contacts: Option<[Vec<bool>; 2]>,
+) -> anyhow::Result<Motion> {
+    let source = Character::detect("the synthesis model's skeleton", motion.skeleton().clone())?;
+    let options = RetargetOptions {
+        foot_ik: true,
+        contacts,
+    };
+    Ok(retarget::retarget(motion, &source, target, &options)?)
+}

@@ -1,0 +1,202 @@
+//! The user's character as a rig to retarget onto: the skeleton of a
+//! glTF skin (its joints, the rest pose from the node transforms) or of a
+//! BVH file, and its humanoid bones (found by name, or from a map file).
+//!
+//! A glTF skin's joints may sit under nodes that are not joints (an
+//! `Armature` node, often scaled by 100 for centimetre rigs): their
+//! transform is folded into the root joint (a uniform scale into every
+//! offset), so the rig is in metres and world space as the motion is.
+
+use std::path::Path;
+
+use fingerwalk_core::retarget::{BoneMap, Character};
+use fingerwalk_core::{FileKind, Joint, Quat, Skeleton, Vec3, bvh};
+use glam::Mat4;
+
+use crate::{Error, Result, gltf_reader};
+
+/// How to read a character.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct CharacterOptions<'a> {
+    /// A map file (JSON: humanoid bone -> node name) over the names found.
+    pub map: Option<&'a Path>,
+    /// Which skin of a glTF with several (its index).
+    pub skin: Option<usize>,
+}
+
+fn bad(path: &Path, message: impl Into<String>) -> Error {
+    Error::Character {
+        path: path.to_path_buf(),
+        message: message.into(),
+    }
+}
+
+/// Reads `.glb`, `.gltf` or `.bvh` as a character. Errors name the file.
+pub fn read_character(path: &Path, options: &CharacterOptions<'_>) -> Result<Character> {
+    let (skeleton, rest) = match FileKind::from_path(path) {
+        Some(FileKind::Bvh) => {
+            let motion = bvh::read_file(path, bvh::ReadOptions::default())?;
+            let sk = motion.skeleton().clone();
+            let rest = vec![Quat::IDENTITY; sk.len()];
+            (sk, rest)
+        }
+        Some(FileKind::Glb | FileKind::Gltf) => gltf_skeleton(path, options.skin)?,
+        _ => {
+            return Err(bad(
+                path,
+                "not a character file (expected .glb, .gltf or .bvh)",
+            ));
+        }
+    };
+    let name = path.display().to_string();
+    let map = match options.map {
+        Some(map) => BoneMap::load_with_map(&skeleton, map)?,
+        None => BoneMap::detect(&skeleton, &name)?,
+    };
+    Ok(Character::new(&name, skeleton, rest, map)?)
+}
+
+/// The skeleton and rest rotations of one skin of a glTF file.
+pub fn gltf_skeleton(path: &Path, skin: Option<usize>) -> Result<(Skeleton, Vec<Quat>)> {
+    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    if FileKind::Glb.matches(path) {
+        gltf_reader::check_glb_magic(&bytes).map_err(|m| bad(path, m))?;
+    }
+    let (doc, _) = gltf_reader::parse_document(&bytes, path)?;
+    skeleton_of(&doc, skin).map_err(|m| bad(path, m))
+}
+
+fn skeleton_of(
+    doc: &gltf::Document,
+    skin: Option<usize>,
+) -> std::result::Result<(Skeleton, Vec<Quat>), String> {
+    let skins: Vec<gltf::Skin> = doc.skins().collect();
+    let skin = match (skins.len(), skin) {
+        (0, _) => {
+            return Err(
+                "no skin: a character needs a skinned mesh (its skeleton is retargeted onto)"
+                    .into(),
+            );
+        }
+        (_, Some(i)) => skins
+            .get(i)
+            .cloned()
+            .ok_or_else(|| format!("--skin {i}: the file has skins 0 to {}", skins.len() - 1))?,
+        (1, None) => skins[0].clone(),
+        (_, None) => {
+            let list: Vec<String> = skins
+                .iter()
+                .map(|s| {
+                    format!(
+                        "{} \"{}\" ({} joints)",
+                        s.index(),
+                        s.name().unwrap_or(""),
+                        s.joints().count()
+                    )
+                })
+                .collect();
+            return Err(format!(
+                "several skins: {}; choose one with --skin N",
+                list.join(", ")
+            ));
+        }
+    };
+    let nodes: Vec<gltf::Node> = doc.nodes().collect();
+    let mut parent = vec![None; nodes.len()];
+    for n in &nodes {
+        for c in n.children() {
+            if parent[c.index()].replace(n.index()).is_some() {
+                return Err(format!("node {} is the child of two nodes", c.index()));
+            }
+        }
+    }
+    let joint_set: Vec<usize> = skin.joints().map(|j| j.index()).collect();
+    let mut in_set = vec![false; nodes.len()];
+    for &j in &joint_set {
+        in_set[j] = true;
+    }
+    let roots: Vec<usize> = joint_set
+        .iter()
+        .copied()
+        .filter(|&j| parent[j].is_none_or(|p| !in_set[p]))
+        .collect();
+    if roots.len() != 1 {
+        return Err(format!(
+            "the joints of skin {} have {} roots; one skeleton is needed",
+            skin.index(),
+            roots.len()
+        ));
+    }
+    let root = roots[0];
+    // The world transform of the nodes above the root joint.
+    let mut above = Mat4::IDENTITY;
+    let mut p = parent[root];
+    let mut steps = 0;
+    while let Some(n) = p {
+        above = Mat4::from_cols_array_2d(&nodes[n].transform().matrix()) * above;
+        p = parent[n];
+        steps += 1;
+        if steps > nodes.len() {
+            return Err("the node hierarchy has a cycle".into());
+        }
+    }
+    let (scale, above_rot, _) = above.to_scale_rotation_translation();
+    let s = scale.x;
+    if !(s.is_finite() && s > 0.0) || (scale - Vec3::splat(s)).abs().max_element() > 1e-3 * s {
+        return Err(format!(
+            "the nodes above the skeleton have a non-uniform scale {scale}; not supported"
+        ));
+    }
+    let mut order = Vec::new();
+    let mut joint_of: Vec<Option<usize>> = vec![None; nodes.len()];
+    let mut stack = vec![root];
+    while let Some(j) = stack.pop() {
+        if joint_of[j].is_some() {
+            return Err(format!("node {j} is its own ancestor (a cycle)"));
+        }
+        joint_of[j] = Some(order.len());
+        order.push(j);
+        let kids: Vec<usize> = nodes[j]
+            .children()
+            .map(|c| c.index())
+            .filter(|&c| in_set[c])
+            .collect();
+        stack.extend(kids.into_iter().rev());
+    }
+    if order.len() != joint_set.len() {
+        return Err(format!(
+            "{} of the skin's {} joints are not below its root joint",
+            joint_set.len() - order.len(),
+            joint_set.len()
+        ));
+    }
+    let mut joints = Vec::with_capacity(order.len());
+    let mut rest = Vec::with_capacity(order.len());
+    for &n in &order {
+        let (t, r, sc) = nodes[n].transform().decomposed();
+        if sc.iter().any(|v| (v - 1.0).abs() > 1e-3) {
+            return Err(format!(
+                "joint node {n} (\"{}\") has a scale {sc:?}; not supported",
+                nodes[n].name().unwrap_or("")
+            ));
+        }
+        let (t, r) = (Vec3::from(t), Quat::from_array(r).normalize());
+        let (offset, rotation) = if n == root {
+            (above.transform_point3(t), (above_rot * r).normalize())
+        } else {
+            (t * s, r)
+        };
+        joints.push(Joint {
+            name: nodes[n].name().unwrap_or("").to_string(),
+            parent: parent[n].and_then(|p| joint_of[p]),
+            offset,
+            end_site: None,
+        });
+        rest.push(rotation);
+    }
+    let skeleton = Skeleton::new(joints).map_err(|e| e.to_string())?;
+    Ok((skeleton, rest))
+}
