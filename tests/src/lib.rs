@@ -185,6 +185,29 @@ pub fn dataset_train_dir(test: &str) -> Option<PathBuf> {
     }
 }
 
+/// The free test character `characters/RobotExpressive.glb` (CC0) under
+/// `FINGERWALK_DATA` or `../shared/data`; `None` (a [`skip`] naming
+/// `test`, a failure when [`REQUIRE_DATA_ENV`] is `1`) when it is absent.
+pub fn robot_expressive(test: &str) -> Option<PathBuf> {
+    let base = std::env::var_os("FINGERWALK_DATA")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/data"));
+    let path = base.join("characters/RobotExpressive.glb");
+    if path.is_file() {
+        Some(path)
+    } else {
+        skip(
+            test,
+            &format!(
+                "the test character is not at {} (set FINGERWALK_DATA to the folder holding characters/)",
+                path.display()
+            ),
+            Some(REQUIRE_DATA_ENV),
+        );
+        None
+    }
+}
+
 /// Environment variable: `1` makes the trainer's tests fail instead of
 /// skip when its venv is missing (`.ci/run` sets it).
 pub const REQUIRE_TRAINER_ENV: &str = "FINGERWALK_REQUIRE_TRAINER";

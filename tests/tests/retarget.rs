@@ -91,6 +91,22 @@ impl Rig {
         self
     }
 
+    /// The feet moved under the root joint, where they are at rest (an
+    /// IK-control rig: the feet are no children of the legs).
+    fn detached_feet(mut self) -> Self {
+        let sk = Skeleton::new(self.joints.clone()).unwrap();
+        let offsets: Vec<Vec3> = self.joints.iter().map(|j| j.offset).collect();
+        let mut world = Vec::new();
+        sk.world_from_local(&offsets, &self.rest, &mut world);
+        for name in ["Foot_L", "Foot_R"] {
+            let j = self.find(name);
+            self.joints[j].parent = Some(0);
+            self.joints[j].offset = world[0].inverse().transform_point(world[j].translation);
+            self.rest[j] = (world[0].rotation.conjugate() * world[j].rotation).normalize();
+        }
+        self
+    }
+
     fn scaled(mut self, s: f32) -> Self {
         for j in &mut self.joints {
             j.offset *= s;
@@ -173,22 +189,28 @@ fn worst_direction_deg(
 }
 
 /// The largest change (metres) of any bone's length on any frame against
-/// the target's rest.
+/// the target's rest: parent to child, and for a detached bone (an IK
+/// control placed by the bone above it) that bone to it.
 fn worst_length_change(out: &Motion, target: &Character) -> f32 {
     let sk = out.skeleton();
     let rest: Vec<Vec3> = target.rest_world().iter().map(|w| w.translation).collect();
     let p = out.world_positions();
     let nj = sk.len();
     let hips = target.map().get(Humanoid::Hips).unwrap();
+    let detached = fingerwalk_core::retarget::transfer::detached_bones(target);
     let mut worst = 0f32;
     for f in 0..out.frame_count() {
         for j in 0..nj {
-            let Some(parent) = sk.parent(j) else { continue };
-            if j == hips {
-                continue;
-            }
-            let now = p[f * nj + j].distance(p[f * nj + parent]);
-            worst = worst.max((now - rest[j].distance(rest[parent])).abs());
+            let above = match detached.iter().find(|d| d.joint == j) {
+                Some(d) => d.above,
+                None if j == hips => continue,
+                None => match sk.parent(j) {
+                    Some(parent) => parent,
+                    None => continue,
+                },
+            };
+            let now = p[f * nj + j].distance(p[f * nj + above]);
+            worst = worst.max((now - rest[j].distance(rest[above])).abs());
         }
     }
     worst
@@ -248,6 +270,7 @@ fn renamed_and_reposed_rigs_show_the_same_bone_directions() {
             "everything",
             base.clone().longer_legs().a_pose().rolled().scaled(1.3),
         ),
+        ("detached feet", base.clone().detached_feet().rolled()),
     ];
     for (what, rig) in cases {
         let target = rig.character();
@@ -358,6 +381,7 @@ fn planted_feet_stay_planted_at_the_targets_ankle_height() {
             "longer legs",
             base.clone().longer_legs().renamed(Convention::Unreal, ""),
         ),
+        ("detached feet", base.clone().detached_feet().scaled(1.3)),
     ] {
         let target = rig.character();
         let out = retarget(&src, &source, &target, &options).unwrap();
@@ -454,4 +478,88 @@ fn detected_contacts_on_a_synthesized_walk() {
             "foot {k}: the detector agrees on {frac} of frames"
         );
     }
+}
+
+/// RobotExpressive (CC0, its own bone names, feet that are IK controls
+/// under the root bone) with the shipped map: a synthesized walk on it
+/// stands upright, plants its feet at its rest ankle height and keeps its
+/// upper body on the source's bone directions. Skips without the data.
+#[test]
+fn a_synthesized_walk_on_robot_expressive() {
+    use fingerwalk_exporters::character::{CharacterOptions, read_character};
+    let Some(robot) = fingerwalk_tests::robot_expressive("a_synthesized_walk_on_robot_expressive")
+    else {
+        return;
+    };
+    let map = fingerwalk_tests::workspace_root().join("samples/robot_expressive.map.json");
+    let options = CharacterOptions {
+        map: Some(&map),
+        skin: Some(0),
+    };
+    let target = read_character(&robot, &options).unwrap();
+    // Not found by name alone: the map is needed.
+    let no_map = read_character(
+        &robot,
+        &CharacterOptions {
+            map: None,
+            skin: Some(0),
+        },
+    );
+    assert!(no_map.is_err());
+    let (src, contacts) = synthesized_walk();
+    let source = Character::detect("model", src.skeleton().clone()).unwrap();
+    let out = retarget(
+        &src,
+        &source,
+        &target,
+        &RetargetOptions {
+            foot_ik: true,
+            contacts: Some(contacts.clone()),
+        },
+    )
+    .unwrap();
+    let ratio = target.hip_height() / source.hip_height();
+    eprintln!(
+        "RobotExpressive: hip height {:.3} m, rest ankles {:?}",
+        target.hip_height(),
+        target.rest_ankle_heights()
+    );
+    let p = out.world_positions();
+    let nj = out.skeleton().len();
+    let j = |b: Humanoid| target.map().get(b).unwrap();
+    let rest = target.rest_ankle_heights();
+    for f in 0..out.frame_count() {
+        let y = |b| p[f * nj + j(b)].y;
+        assert!(
+            y(Humanoid::Head) > y(Humanoid::Hips) + 0.1 * ratio,
+            "frame {f}"
+        );
+        for (k, foot) in Humanoid::FEET.into_iter().enumerate() {
+            assert!(y(Humanoid::Hips) > y(foot) + 0.3 * ratio, "frame {f}");
+            if contacts[k][f] {
+                let d = (y(foot) - rest[k]).abs();
+                assert!(
+                    d < 0.005,
+                    "frame {f}: planted ankle {d} m off its rest height"
+                );
+            }
+        }
+    }
+    let deg = worst_direction_deg(
+        &src,
+        source.map(),
+        &out,
+        target.map(),
+        &[
+            Humanoid::LeftUpperLeg,
+            Humanoid::LeftLowerLeg,
+            Humanoid::LeftFoot,
+            Humanoid::RightUpperLeg,
+            Humanoid::RightLowerLeg,
+            Humanoid::RightFoot,
+        ],
+    );
+    assert!(deg < 0.5, "an upper-body bone is {deg} degrees off");
+    let dl = worst_length_change(&out, &target);
+    assert!(dl < 1e-4, "a bone's length changed by {dl} m");
 }

@@ -8,7 +8,7 @@
 
 use glam::{Quat, Vec3};
 
-use super::transfer::{Pose, Travel};
+use super::transfer::{Detached, Pose, Travel, detached_bones, place_detached};
 use super::{Character, Humanoid};
 use crate::features::runs;
 use crate::{Motion, Rigid, Skeleton};
@@ -91,7 +91,15 @@ pub fn plant_feet(
     ]
     .map(|leg| leg.map(|b| target.required(b)));
     let goals = hold_points(motion, source, target, contacts);
-    lower_hips(pose, target, &legs, &goals);
+    let detached = detached_bones(target);
+    lower_hips(pose, target, &legs, &goals, &detached);
+    // A foot that is no child of its leg: where the leg carries it.
+    let carried = legs.map(|[_, knee, ankle]| {
+        detached
+            .iter()
+            .find(|d| d.joint == ankle && d.above == knee)
+            .map(|d| d.offset)
+    });
     let mut w = Vec::new();
     #[allow(clippy::needless_range_loop)] // a frame index into both feet's goals
     for f in 0..n {
@@ -105,7 +113,11 @@ pub fn plant_feet(
             if current.distance(goal) < REACHED_M {
                 continue;
             }
-            two_bone_ik(sk, pose, f, *leg, goal, &mut w);
+            two_bone_ik(sk, pose, f, *leg, carried[k], goal, &mut w);
+            if carried[k].is_none() {
+                // Detached bones below the leg (toes of an IK rig) follow.
+                place_detached(pose, f, target, &detached, &mut w);
+            }
         }
     }
 }
@@ -164,6 +176,7 @@ fn lower_hips(
     target: &Character,
     legs: &[[usize; 3]; 2],
     goals: &[Vec<Option<(f32, Vec3)>>; 2],
+    detached: &[Detached],
 ) {
     let sk = target.skeleton();
     let hips = target.required(Humanoid::Hips);
@@ -209,28 +222,33 @@ fn lower_hips(
         let parent_rot = sk.parent(hips).map_or(Quat::IDENTITY, |p| w[p].rotation);
         let local = &mut pose.translations[f * pose.joints + hips];
         *local -= parent_rot.conjugate() * Vec3::new(0.0, mean, 0.0);
+        place_detached(pose, f, target, detached, &mut w);
     }
 }
 
 /// Analytic two-bone IK: turns the upper and lower leg so the ankle reaches
 /// `goal` (as near as the leg's length allows), the knee staying in its
-/// bend plane; the foot keeps its world rotation. `w` is scratch.
+/// bend plane; the foot keeps its world rotation. `carried`: the ankle's
+/// offset in the knee's frame for a foot that is no child of the leg (it is
+/// then moved there). `w` is scratch.
+#[allow(clippy::too_many_arguments)]
 fn two_bone_ik(
     sk: &Skeleton,
     pose: &mut Pose,
     f: usize,
     [hip, knee, ankle]: [usize; 3],
+    carried: Option<Vec3>,
     goal: Vec3,
     w: &mut Vec<Rigid>,
 ) {
     let parent_rot = |w: &[Rigid], j: usize| sk.parent(j).map_or(Quat::IDENTITY, |p| w[p].rotation);
+    let ankle_at = |w: &[Rigid]| match carried {
+        Some(offset) => w[knee].transform_point(offset),
+        None => w[ankle].translation,
+    };
     world(sk, pose, f, w);
     let foot_world = w[ankle].rotation;
-    let (a, b, c) = (
-        w[hip].translation,
-        w[knee].translation,
-        w[ankle].translation,
-    );
+    let (a, b, c) = (w[hip].translation, w[knee].translation, ankle_at(w));
     let (l1, l2) = (a.distance(b), b.distance(c));
     let to_goal = goal - a;
     let Some(u) = to_goal.try_normalize() else {
@@ -255,11 +273,18 @@ fn two_bone_ik(
         pose.rotations_mut(f)[hip] = (parent_rot(w, hip).conjugate() * turned).normalize();
     }
     world(sk, pose, f, w);
-    let (b1, c1) = (w[knee].translation, w[ankle].translation);
+    let (b1, c1) = (w[knee].translation, ankle_at(w));
     if let (Some(from), Some(to)) = ((c1 - b1).try_normalize(), (reach - b1).try_normalize()) {
         let turned = (Quat::from_rotation_arc(from, to) * w[knee].rotation).normalize();
         pose.rotations_mut(f)[knee] = (parent_rot(w, knee).conjugate() * turned).normalize();
     }
     world(sk, pose, f, w);
+    if carried.is_some() {
+        let at = ankle_at(w);
+        pose.translations[f * pose.joints + ankle] = match sk.parent(ankle) {
+            Some(p) => w[p].inverse().transform_point(at),
+            None => at,
+        };
+    }
     pose.rotations_mut(f)[ankle] = (parent_rot(w, ankle).conjugate() * foot_world).normalize();
 }

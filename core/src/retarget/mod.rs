@@ -112,7 +112,6 @@ impl Character {
             return Err(rest_pose("a rest rotation is not finite".into()));
         }
         let map = map.require(name)?;
-        check_chains(name, &skeleton, &map)?;
         let rest_rotations: Vec<Quat> = rest_rotations.iter().map(|q| q.normalize()).collect();
         let offsets: Vec<_> = skeleton.joints().iter().map(|j| j.offset).collect();
         let mut rest_world = Vec::new();
@@ -173,54 +172,6 @@ impl Character {
     pub fn rest_ankle_heights(&self) -> [f32; 2] {
         Humanoid::FEET.map(|f| self.rest_world[self.required(f)].translation.y)
     }
-}
-
-/// The limb and torso chains whose lower bone must hang below the upper one
-/// in the hierarchy: the foot IK turns the leg to move the foot, and a
-/// foot that is not the leg's child (IK-control rigs) would stay behind.
-const CHAINS: [(Humanoid, Humanoid); 10] = {
-    use Humanoid::*;
-    [
-        (Hips, Spine),
-        (Spine, Head),
-        (Hips, LeftUpperLeg),
-        (Hips, RightUpperLeg),
-        (LeftUpperLeg, LeftFoot),
-        (RightUpperLeg, RightFoot),
-        (LeftUpperArm, LeftHand),
-        (RightUpperArm, RightHand),
-        (LeftLowerLeg, LeftFoot),
-        (RightLowerLeg, RightFoot),
-    ]
-};
-
-fn check_chains(name: &str, skeleton: &Skeleton, map: &BoneMap) -> Result<(), RetargetError> {
-    let below = |child: usize, ancestor: usize| {
-        let mut j = Some(child);
-        while let Some(k) = j {
-            if k == ancestor {
-                return true;
-            }
-            j = skeleton.parent(k);
-        }
-        false
-    };
-    for (upper, lower) in CHAINS {
-        let (Some(u), Some(l)) = (map.get(upper), map.get(lower)) else {
-            continue;
-        };
-        if !below(l, u) {
-            return Err(RetargetError::RestPose {
-                rig: name.to_owned(),
-                message: format!(
-                    "{lower} (\"{}\") is not below {upper} (\"{}\") in the hierarchy; rigs whose feet or hands are IK controls outside the limb are not supported",
-                    skeleton.joint(l).name,
-                    skeleton.joint(u).name
-                ),
-            });
-        }
-    }
-    Ok(())
 }
 
 /// How to retarget.

@@ -141,6 +141,80 @@ pub fn rest_turns(rig: &Character) -> [Quat; Humanoid::ALL.len()] {
     turns
 }
 
+/// A mapped bone that does not hang below the humanoid bone above it in
+/// the hierarchy (IK-control rigs: a foot under the root, legs beside the
+/// hips): it is placed where it would be if it did, its rest offset from
+/// that bone carried along.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Detached {
+    pub joint: usize,
+    /// The joint of the humanoid bone above.
+    pub above: usize,
+    /// The joint's rest position in the frame of `above`.
+    pub offset: Vec3,
+}
+
+/// The detached bones of a rig, parents first.
+pub fn detached_bones(rig: &Character) -> Vec<Detached> {
+    let sk = rig.skeleton();
+    let is_below = |child: usize, ancestor: usize| {
+        let mut j = sk.parent(child);
+        while let Some(k) = j {
+            if k == ancestor {
+                return true;
+            }
+            j = sk.parent(k);
+        }
+        false
+    };
+    let mut out = Vec::new();
+    for bone in Humanoid::ALL {
+        let Some(joint) = rig.map().get(bone) else {
+            continue;
+        };
+        let mut up = bone.parent();
+        while let Some(p) = up {
+            if let Some(above) = rig.map().get(p) {
+                if !is_below(joint, above) {
+                    let rest = rig.rest_world();
+                    out.push(Detached {
+                        joint,
+                        above,
+                        offset: rest[above]
+                            .inverse()
+                            .transform_point(rest[joint].translation),
+                    });
+                }
+                break;
+            }
+            up = p.parent();
+        }
+    }
+    out
+}
+
+/// Moves each detached bone of frame `f` to where the bone above carries
+/// it (see [`Detached`]); `w` is scratch.
+pub fn place_detached(
+    pose: &mut Pose,
+    f: usize,
+    rig: &Character,
+    detached: &[Detached],
+    w: &mut Vec<Rigid>,
+) {
+    let sk = rig.skeleton();
+    for d in detached {
+        let (t, r) = pose.frame(f);
+        sk.world_from_local(t, r, w);
+        let at = w[d.above].transform_point(d.offset);
+        let local = match sk.parent(d.joint) {
+            Some(p) => w[p].inverse().transform_point(at),
+            None => at,
+        };
+        pose.translations[f * pose.joints + d.joint] = local;
+    }
+}
+
 /// The transferred pose of every frame of `motion` (on `source`) on
 /// `target`, before any foot IK.
 pub fn transfer(
@@ -175,6 +249,7 @@ pub fn transfer(
     let hips_t = target.required(Humanoid::Hips);
     let travel = Travel::new(source, target);
     let offsets: Vec<Vec3> = tsk.joints().iter().map(|j| j.offset).collect();
+    let detached = detached_bones(target);
 
     let frames = motion.frame_count();
     let mut pose = Pose {
@@ -210,6 +285,7 @@ pub fn transfer(
             pose.translations.push(translation);
             pose.rotations.push(rotation);
         }
+        place_detached(&mut pose, f, target, &detached, &mut world_t);
     }
     Ok(pose)
 }
