@@ -44,6 +44,13 @@ fn assert_refused(what: &str, o: &Output, out: &Path, needles: &[&str]) {
     assert!(!out.exists(), "{what}: {} was written", out.display());
 }
 
+fn glb_json(path: &Path) -> serde_json::Value {
+    let bytes = std::fs::read(path).unwrap();
+    assert_eq!(&bytes[..4], b"glTF");
+    let len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+    serde_json::from_slice(&bytes[20..20 + len]).unwrap()
+}
+
 fn fixture() -> Motion {
     bvh::parse(&walking_bvh(60), "walk", bvh::ReadOptions::default()).unwrap()
 }
@@ -91,6 +98,32 @@ fn retargets_a_bvh_onto_a_glb_character() {
     let back = gltf_reader::read_file(&out).unwrap();
     assert_eq!(back.frame_count(), 60);
     assert!(back.skeleton().find("mixamorig:LeftUpLeg").is_some());
+    // The character's own file, kept: its mesh, skin and material, and one
+    // animation.
+    let (doc, orig) = (glb_json(&out), glb_json(&character));
+    for key in ["meshes", "skins", "materials", "nodes"] {
+        assert_eq!(doc[key], orig[key], "{key}");
+    }
+    assert_eq!(doc["animations"].as_array().unwrap().len(), 1);
+    // The same motion as the skeleton-only output (.gltf).
+    let out_gltf = dir.join("on_rig.gltf");
+    let o = fw(&[
+        "retarget",
+        s(&input),
+        "--character",
+        s(&character),
+        "-o",
+        s(&out_gltf),
+    ]);
+    assert_ok("retarget to gltf", &o);
+    let plain = gltf_reader::read_file(&out_gltf).unwrap();
+    let (p, q) = (plain.world_positions(), back.world_positions());
+    let worst = p
+        .iter()
+        .zip(&q)
+        .map(|(a, b)| a.distance(*b))
+        .fold(0f32, f32::max);
+    assert!(worst < 1e-4, "the two outputs differ by {worst} m");
     // The same world motion as the fixture (the rig is the fixture's own,
     // renamed), but the feet held at the rig's rest ankle height.
     let src = fixture();

@@ -69,10 +69,28 @@ pub fn gltf_skeleton(path: &Path, skin: Option<usize>) -> Result<(Skeleton, Vec<
     skeleton_of(&doc, skin).map_err(|m| bad(path, m))
 }
 
+/// One skin as a skeleton, and how it sits in its file.
+pub(crate) struct Skin {
+    pub skeleton: Skeleton,
+    pub rest: Vec<Quat>,
+    /// The node of each joint.
+    pub nodes: Vec<usize>,
+    /// The world transform of the nodes above the root joint.
+    pub above: Mat4,
+}
+
 fn skeleton_of(
     doc: &gltf::Document,
     skin: Option<usize>,
 ) -> std::result::Result<(Skeleton, Vec<Quat>), String> {
+    skin_of(doc, skin).map(|s| (s.skeleton, s.rest))
+}
+
+/// The skin of a glTF document (`skin`, or the only one).
+pub(crate) fn skin_of(
+    doc: &gltf::Document,
+    skin: Option<usize>,
+) -> std::result::Result<Skin, String> {
     let skins: Vec<gltf::Skin> = doc.skins().collect();
     let skin = match (skins.len(), skin) {
         (0, _) => {
@@ -198,5 +216,10 @@ fn skeleton_of(
         rest.push(rotation);
     }
     let skeleton = Skeleton::new(joints).map_err(|e| e.to_string())?;
-    Ok((skeleton, rest))
+    Ok(Skin {
+        skeleton,
+        rest,
+        nodes: order,
+        above,
+    })
 }

@@ -14,6 +14,7 @@
 
 pub mod body;
 pub mod character;
+pub mod character_glb;
 pub mod cycle;
 mod error;
 pub mod export;

@@ -10,7 +10,8 @@ use anyhow::bail;
 use fingerwalk_core::retarget::{self, BoneMap, Character, RetargetOptions};
 use fingerwalk_core::{FileKind, Motion, Quat, bvh};
 use fingerwalk_exporters::character::{self, CharacterOptions};
-use fingerwalk_exporters::export::{ExportOptions, Format, Take, write_motion};
+use fingerwalk_exporters::character_glb;
+use fingerwalk_exporters::export::{ExportOptions, Format, Take, Written, write_motion};
 use fingerwalk_exporters::gltf_reader;
 
 use super::{export, peak_memory};
@@ -24,6 +25,39 @@ pub struct Target<'a> {
 }
 
 impl Target<'_> {
+    /// Whether an output keeps the character's own meshes, materials and
+    /// textures: a .glb character written as .glb. Other outputs get its
+    /// skeleton with fingerwalk's generated body (BVH: the skeleton only).
+    pub fn keeps_meshes(&self, format: Format) -> bool {
+        format == Format::Glb && FileKind::Glb.matches(self.character)
+    }
+
+    /// Writes `motion` (on this character) to `output`: into a copy of the
+    /// character's .glb when [`Self::keeps_meshes`], else through the export
+    /// pipeline.
+    pub fn write(
+        &self,
+        motion: &Motion,
+        output: &Path,
+        options: &ExportOptions,
+    ) -> anyhow::Result<Written> {
+        if !self.keeps_meshes(options.format) {
+            return Ok(write_motion(&Take::new(motion), output, options)?);
+        }
+        let motion = match options.fps {
+            Some(fps) => fingerwalk_core::resample::resample(motion, fps)?,
+            None => motion.clone(),
+        };
+        let path = options.format.output_path(output);
+        character_glb::write(self.character, self.skin, &motion, &path)?;
+        Ok(Written {
+            frames: motion.frame_count(),
+            fps: motion.fps(),
+            path,
+            first_frame_file: None,
+        })
+    }
+
     /// Reads the character; errors name its file (or the map file).
     pub fn load(&self) -> anyhow::Result<Character> {
         Ok(character::read_character(
@@ -58,7 +92,7 @@ pub fn run(a: Args<'_>) -> anyhow::Result<()> {
         format,
         ..Default::default()
     };
-    let written = write_motion(&Take::new(&out), a.output, &options)?;
+    let written = a.target.write(&out, a.output, &options)?;
     if a.stats {
         println!(
             "frames {}  joints {} -> {}  retarget {:.1} ms  {}",

@@ -72,7 +72,18 @@ pub fn run(a: Args<'_>) -> anyhow::Result<()> {
             super::retarget::onto_character(&result.cleaned, target, Some(contacts.clone()))?;
         result.raw = super::retarget::onto_character(&result.raw, target, Some(contacts))?;
     }
-    let written = write(&result, a.output, format, &a)?;
+    let written = match &a.character {
+        Some(target) => {
+            let options = ExportOptions {
+                format,
+                fps: a.fps,
+                ..Default::default()
+            };
+            let motion = if a.raw { &result.raw } else { &result.cleaned };
+            target.write(motion, a.output, &options)?
+        }
+        None => write(&result, a.output, format, &a)?,
+    };
     let frames = result.raw.frame_count();
     if a.stats {
         let secs = result.total_time.as_secs_f64();

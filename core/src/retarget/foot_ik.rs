@@ -8,7 +8,7 @@
 
 use glam::{Quat, Vec3};
 
-use super::transfer::{Detached, Pose, Travel, detached_bones, place_detached};
+use super::transfer::{Detached, Pose, Travel, detached_bones, place_detached, rest_turns};
 use super::{Character, Humanoid};
 use crate::features::runs;
 use crate::{Motion, Rigid, Skeleton};
@@ -90,7 +90,7 @@ pub fn plant_feet(
         ],
     ]
     .map(|leg| leg.map(|b| target.required(b)));
-    let goals = hold_points(motion, source, target, contacts);
+    let goals = hold_points(motion, source, target, contacts, pose);
     let detached = detached_bones(target);
     lower_hips(pose, target, &legs, &goals, &detached);
     // A foot that is no child of its leg: where the leg carries it.
@@ -122,25 +122,48 @@ pub fn plant_feet(
     }
 }
 
-/// Per foot, per frame: the weight of the hold and its point (the mean of
-/// the scaled source ankle over the contact, at the rest ankle height).
+/// Per foot, per frame: the weight of the hold and its point: the mean over
+/// the contact of the scaled source ankle, moved sideways (across the
+/// hips' facing) to where the target's own leg puts it (a wide robot keeps
+/// its wide stance, the stride still follows the source), at the rest
+/// ankle height.
 fn hold_points(
     motion: &Motion,
     source: &Character,
     target: &Character,
     contacts: &[Vec<bool>; 2],
+    pose: &Pose,
 ) -> [Vec<Option<(f32, Vec3)>>; 2] {
     let travel = Travel::new(source, target);
     let rest_ankle = target.rest_ankle_heights();
     let n = motion.frame_count();
     let src_positions = motion.world_positions();
     let nj_s = motion.skeleton().len();
+    let sk = target.skeleton();
+    let hips = target.required(Humanoid::Hips);
+    let feet = Humanoid::FEET.map(|b| target.required(b));
+    // The hips' side axis in the canonical pose, in the hips' own frame.
+    let turn = rest_turns(target)[Humanoid::Hips.index()];
+    let side_in_hips = (turn * target.rest_world()[hips].rotation).conjugate() * Vec3::X;
+    let mut w = Vec::new();
+    let target_feet: Vec<([Vec3; 2], Vec3)> = (0..n)
+        .map(|f| {
+            world(sk, pose, f, &mut w);
+            let side = w[hips].rotation * side_in_hips;
+            let side = Vec3::new(side.x, 0.0, side.z).normalize_or_zero();
+            (feet.map(|j| w[j].translation), side)
+        })
+        .collect();
     [0, 1].map(|k| {
         let src_ankle = source.required(Humanoid::FEET[k]);
         let mut goal: Vec<Option<(f32, Vec3)>> = vec![None; n];
         for (a, b) in runs(&contacts[k], true) {
             let mean = (a..b)
-                .map(|f| travel.apply(src_positions[f * nj_s + src_ankle]))
+                .map(|f| {
+                    let s = travel.apply(src_positions[f * nj_s + src_ankle]);
+                    let (own, side) = target_feet[f];
+                    s + side * (own[k] - s).dot(side)
+                })
                 .sum::<Vec3>()
                 / (b - a) as f32;
             let point = Vec3::new(mean.x, rest_ankle[k], mean.z);
