@@ -265,3 +265,48 @@ fn bad_characters_are_one_line_errors_and_no_file() {
         &["odd.map.json", "Nowhere"],
     );
 }
+
+/// The Khronos glTF-Validator finds no error and no warning in a take
+/// written into the character's own .glb. Skips without Node and the
+/// validator (`tools/install-clients.sh`).
+#[test]
+fn the_output_passes_the_gltf_validator() {
+    use fingerwalk_tests::clients::{find_program, missing_client, run_client, tail};
+    let test = "the_output_passes_the_gltf_validator";
+    let Some(node) = find_program("FINGERWALK_NODE", "node") else {
+        missing_client(
+            test,
+            "node (Node.js) not found on PATH or at FINGERWALK_NODE",
+        );
+        return;
+    };
+    let validator = fingerwalk_tests::workspace_root().join("tools/validator");
+    if !validator.join("node_modules/gltf-validator").is_dir() {
+        missing_client(test, "gltf-validator not installed in tools/validator");
+        return;
+    }
+    let dir = scratch_dir("cli-retarget-validator");
+    let input = dir.join("walk.bvh");
+    std::fs::write(&input, walking_bvh(60)).unwrap();
+    let character = mixamo_character(&dir);
+    let out = dir.join("on_rig.glb");
+    let o = fw(&[
+        "retarget",
+        s(&input),
+        "--character",
+        s(&character),
+        "-o",
+        s(&out),
+    ]);
+    assert_ok("retarget", &o);
+    let mut cmd = std::process::Command::new(node);
+    cmd.arg(validator.join("validate.mjs")).arg(&out);
+    let run = run_client(cmd);
+    let line = format!("{}: 0 errors, 0 warnings", out.display());
+    assert!(
+        run.success && run.output.contains(&line),
+        "glTF-Validator ({}):\n{}",
+        run.status,
+        tail(&run.output)
+    );
+}
