@@ -1,6 +1,7 @@
 //! The user's character as a rig to retarget onto: the skeleton of a
 //! glTF skin (its joints, the rest pose from the node transforms) or of a
-//! BVH file, and its humanoid bones (found by name, or from a map file).
+//! BVH file, and its humanoid bones (found by name, from a VRM file's own
+//! humanoid map, or from a map file, each over the one before).
 //!
 //! A glTF skin's joints may sit under nodes that are not joints (an
 //! `Armature` node, often scaled by 100 for centimetre rigs): their
@@ -9,7 +10,7 @@
 
 use std::path::Path;
 
-use fingerwalk_core::retarget::{BoneMap, Character};
+use fingerwalk_core::retarget::{BoneMap, Character, Humanoid};
 use fingerwalk_core::{FileKind, Joint, Quat, Skeleton, Vec3, bvh};
 use glam::Mat4;
 
@@ -33,6 +34,7 @@ fn bad(path: &Path, message: impl Into<String>) -> Error {
 
 /// Reads `.glb`, `.gltf` or `.bvh` as a character. Errors name the file.
 pub fn read_character(path: &Path, options: &CharacterOptions<'_>) -> Result<Character> {
+    let mut vrm = Vec::new();
     let (skeleton, rest) = match FileKind::from_path(path) {
         Some(FileKind::Bvh) => {
             let motion = bvh::read_file(path, bvh::ReadOptions::default())?;
@@ -40,7 +42,17 @@ pub fn read_character(path: &Path, options: &CharacterOptions<'_>) -> Result<Cha
             let rest = vec![Quat::IDENTITY; sk.len()];
             (sk, rest)
         }
-        Some(FileKind::Glb | FileKind::Gltf) => gltf_skeleton(path, options.skin)?,
+        Some(FileKind::Glb | FileKind::Gltf) => {
+            let (bytes, doc) = gltf_document(path)?;
+            let skin = skin_of(&doc, options.skin).map_err(|m| bad(path, m))?;
+            // VRM's own humanoid map, by node, as joints of this skin.
+            for (bone, node) in vrm_bones(&bytes) {
+                if let Some(j) = skin.nodes.iter().position(|&n| n == node) {
+                    vrm.push((bone, j));
+                }
+            }
+            (skin.skeleton, skin.rest)
+        }
         _ => {
             return Err(bad(
                 path,
@@ -49,15 +61,62 @@ pub fn read_character(path: &Path, options: &CharacterOptions<'_>) -> Result<Cha
         }
     };
     let name = path.display().to_string();
+    // Names first, VRM's map over them, a map file over both.
+    let (_, mut map) = BoneMap::guess(&skeleton);
+    for (bone, joint) in vrm {
+        map.set(bone, Some(joint));
+    }
     let map = match options.map {
-        Some(map) => BoneMap::load_with_map(&skeleton, map)?,
-        None => BoneMap::detect(&skeleton, &name)?,
+        Some(file) => {
+            let text = BoneMap::read_map_file(file)?;
+            map.apply_map_json(&skeleton, &text, file)?;
+            map.require(&file.display().to_string())?
+        }
+        None => map.require(&name)?,
     };
     Ok(Character::new(&name, skeleton, rest, map)?)
 }
 
-/// The skeleton and rest rotations of one skin of a glTF file.
-pub fn gltf_skeleton(path: &Path, skin: Option<usize>) -> Result<(Skeleton, Vec<Quat>)> {
+/// The humanoid map of a VRM file, as (bone, node) pairs: VRM 1.0's
+/// `VRMC_vrm.humanoid.humanBones` (an object by bone name) or VRM 0.x's
+/// `VRM.humanoid.humanBones` (a list of `{bone, node}`). Bones this
+/// project does not use (fingers, eyes, upper chest) are left out.
+fn vrm_bones(bytes: &[u8]) -> Vec<(Humanoid, usize)> {
+    let json: Option<serde_json::Value> = if bytes.starts_with(b"glTF") {
+        bytes
+            .get(12..16)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
+            .and_then(|len| bytes.get(20..20 + len))
+            .and_then(|chunk| serde_json::from_slice(chunk).ok())
+    } else {
+        serde_json::from_slice(bytes).ok()
+    };
+    let Some(json) = json else {
+        return Vec::new();
+    };
+    let ext = &json["extensions"];
+    let node_of = |v: &serde_json::Value| v["node"].as_u64().map(|n| n as usize);
+    let mut out = Vec::new();
+    if let Some(bones) = ext["VRMC_vrm"]["humanoid"]["humanBones"].as_object() {
+        for (name, v) in bones {
+            if let (Some(bone), Some(node)) = (Humanoid::from_name(name), node_of(v)) {
+                out.push((bone, node));
+            }
+        }
+    } else if let Some(bones) = ext["VRM"]["humanoid"]["humanBones"].as_array() {
+        for v in bones {
+            if let (Some(bone), Some(node)) =
+                (v["bone"].as_str().and_then(Humanoid::from_name), node_of(v))
+            {
+                out.push((bone, node));
+            }
+        }
+    }
+    out
+}
+
+/// A glTF file's bytes and its validated document.
+fn gltf_document(path: &Path) -> Result<(Vec<u8>, gltf::Document)> {
     let bytes = std::fs::read(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
@@ -66,6 +125,12 @@ pub fn gltf_skeleton(path: &Path, skin: Option<usize>) -> Result<(Skeleton, Vec<
         gltf_reader::check_glb_magic(&bytes).map_err(|m| bad(path, m))?;
     }
     let (doc, _) = gltf_reader::parse_document(&bytes, path)?;
+    Ok((bytes, doc))
+}
+
+/// The skeleton and rest rotations of one skin of a glTF file.
+pub fn gltf_skeleton(path: &Path, skin: Option<usize>) -> Result<(Skeleton, Vec<Quat>)> {
+    let (_, doc) = gltf_document(path)?;
     skeleton_of(&doc, skin).map_err(|m| bad(path, m))
 }
 

@@ -563,3 +563,78 @@ fn a_synthesized_walk_on_robot_expressive() {
     let dl = worst_length_change(&out, &target);
     assert!(dl < 1e-4, "a bone's length changed by {dl} m");
 }
+
+/// The fixture's skeleton as a `.gltf` of nodes named `bone_N` (no
+/// convention), with VRM's humanoid map: 1.0 (`VRMC_vrm`, facing +Z) or
+/// 0.x (`VRM`, facing -Z: every offset turned half a turn about +Y).
+fn vrm_gltf(dir: &std::path::Path, version_1: bool) -> std::path::PathBuf {
+    let src = fixture();
+    let sk = src.skeleton();
+    let own = BoneMap::from_convention(sk, Convention::Fingerwalk);
+    let nodes: Vec<serde_json::Value> = (0..sk.len())
+        .map(|j| {
+            let mut o = sk.joint(j).offset;
+            if !version_1 {
+                o = Vec3::new(-o.x, o.y, -o.z);
+            }
+            let kids: Vec<usize> = sk.children(j).collect();
+            let mut n =
+                serde_json::json!({"name": format!("bone_{j}"), "translation": o.to_array()});
+            if !kids.is_empty() {
+                n["children"] = serde_json::json!(kids);
+            }
+            n
+        })
+        .collect();
+    let ext = if version_1 {
+        let bones: serde_json::Map<String, serde_json::Value> = own
+            .iter()
+            .map(|(b, j)| (b.name().to_owned(), serde_json::json!({"node": j})))
+            .collect();
+        serde_json::json!({"VRMC_vrm": {"specVersion": "1.0", "humanoid": {"humanBones": bones}}})
+    } else {
+        let bones: Vec<serde_json::Value> = own
+            .iter()
+            .map(|(b, j)| serde_json::json!({"bone": b.name(), "node": j}))
+            .collect();
+        serde_json::json!({"VRM": {"humanoid": {"humanBones": bones}}})
+    };
+    let doc = serde_json::json!({
+        "asset": {"version": "2.0"},
+        "extensionsUsed": [if version_1 { "VRMC_vrm" } else { "VRM" }],
+        "extensions": ext,
+        "nodes": nodes,
+        "skins": [{"joints": (0..sk.len()).collect::<Vec<_>>()}],
+        "scenes": [{"nodes": [0]}],
+        "scene": 0,
+    });
+    let path = dir.join(if version_1 { "vrm1.gltf" } else { "vrm0.gltf" });
+    std::fs::write(&path, serde_json::to_string(&doc).unwrap()).unwrap();
+    path
+}
+
+#[test]
+fn vrm_humanoid_maps_are_read_and_facing_does_not_matter() {
+    use fingerwalk_exporters::character::{CharacterOptions, read_character};
+    let dir = fingerwalk_tests::scratch_dir("retarget-vrm");
+    let src = fixture();
+    let source = Character::detect("fixture", src.skeleton().clone()).unwrap();
+    for version_1 in [true, false] {
+        let path = vrm_gltf(&dir, version_1);
+        let target = read_character(&path, &CharacterOptions::default()).unwrap();
+        assert_eq!(
+            target.map().get(Humanoid::LeftFoot),
+            target
+                .skeleton()
+                .find(&format!("bone_{}", src.skeleton().find("Foot_L").unwrap()))
+        );
+        let out = retarget(&src, &source, &target, &no_ik()).unwrap();
+        let deg = worst_direction_deg(&src, source.map(), &out, target.map(), &[]);
+        assert!(
+            deg < 0.5,
+            "VRM {}: a bone is {deg} degrees off",
+            if version_1 { "1.0" } else { "0.x" }
+        );
+        assert!(worst_length_change(&out, &target) < 1e-5);
+    }
+}

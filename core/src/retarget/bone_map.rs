@@ -246,12 +246,24 @@ impl BoneMap {
         text: &str,
         path: &Path,
     ) -> Result<Self, RetargetError> {
+        let (_, mut map) = Self::guess(skeleton);
+        map.apply_map_json(skeleton, text, path)?;
+        map.require(&path.display().to_string())
+    }
+
+    /// Sets the bones a map file's text names (no check of what is
+    /// missing). `path` names the file in messages.
+    pub fn apply_map_json(
+        &mut self,
+        skeleton: &Skeleton,
+        text: &str,
+        path: &Path,
+    ) -> Result<(), RetargetError> {
         let entries: BTreeMap<String, String> =
             serde_json::from_str(text).map_err(|e| RetargetError::MapFile {
                 path: path.to_path_buf(),
                 message: e.to_string(),
             })?;
-        let (_, mut map) = Self::guess(skeleton);
         for (key, node) in entries {
             let bone = Humanoid::from_name(&key).ok_or_else(|| RetargetError::MapUnknownBone {
                 path: path.to_path_buf(),
@@ -269,9 +281,17 @@ impl BoneMap {
                     bone: key.clone(),
                     node: node.clone(),
                 })?;
-            map.set(bone, Some(joint));
+            self.set(bone, Some(joint));
         }
-        map.require(&path.display().to_string())
+        Ok(())
+    }
+
+    /// Reads a map file's text from disk for [`Self::apply_map_json`].
+    pub fn read_map_file(path: &Path) -> Result<String, RetargetError> {
+        std::fs::read_to_string(path).map_err(|source| RetargetError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
     }
 
     /// [`Self::with_map_json`] of a map file on disk.
