@@ -10,42 +10,12 @@ use std::process::Output;
 use fingerwalk_tests::{scratch_dir, walking_bvh};
 
 mod common;
-use common::{fw, s};
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
-
-fn assert_ok(what: &str, o: &Output) -> String {
-    assert!(
-        o.status.success(),
-        "{what}: {:?}\nstdout: {}\nstderr: {}",
-        o.status,
-        text(&o.stdout),
-        text(&o.stderr)
-    );
-    text(&o.stdout)
-}
+use common::{assert_ok, assert_refused, fw, s, text};
 
 /// Exit 1, one line on stderr with every needle, and no output file.
 fn assert_no_loop(what: &str, o: &Output, out: &Path, needles: &[&str]) {
-    let err = text(&o.stderr);
-    assert_eq!(o.status.code(), Some(1), "{what}: {:?}: {err}", o.status);
-    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
-    assert_eq!(lines.len(), 1, "{what}: one line expected: {err}");
-    assert!(lines[0].starts_with("fingerwalk: error: "), "{what}: {err}");
-    for n in needles {
-        assert!(lines[0].contains(n), "{what}: {n:?} not in {}", lines[0]);
-    }
-    assert!(!out.exists(), "{what}: {} was written", out.display());
-    let dir = out.parent().unwrap();
-    let left: Vec<_> = std::fs::read_dir(dir)
-        .unwrap()
-        .filter_map(|e| e.ok())
-        .map(|e| e.file_name().to_string_lossy().into_owned())
-        .filter(|n| n.ends_with(".tmp"))
-        .collect();
-    assert!(left.is_empty(), "{what}: temporaries left: {left:?}");
+    let line = assert_refused(what, o, out, needles);
+    assert!(line.starts_with("fingerwalk: error: "), "{what}: {line}");
 }
 
 fn glb_json(path: &Path) -> serde_json::Value {

@@ -6,7 +6,6 @@
 #![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
 
 use std::path::{Path, PathBuf};
-use std::process::Output;
 
 use fingerwalk_core::retarget::BoneMap;
 use fingerwalk_core::retarget::bone_map::Convention;
@@ -15,34 +14,7 @@ use fingerwalk_exporters::{gltf_reader, gltf_writer};
 use fingerwalk_tests::{scratch_dir, walking_bvh};
 
 mod common;
-use common::{fw, s};
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
-
-fn assert_ok(what: &str, o: &Output) -> String {
-    assert!(
-        o.status.success(),
-        "{what}: {:?}\nstdout: {}\nstderr: {}",
-        o.status,
-        text(&o.stdout),
-        text(&o.stderr)
-    );
-    text(&o.stdout)
-}
-
-/// Exit 1, one line on stderr with every needle, and no output file.
-fn assert_refused(what: &str, o: &Output, out: &Path, needles: &[&str]) {
-    let err = text(&o.stderr);
-    assert_eq!(o.status.code(), Some(1), "{what}: {:?}: {err}", o.status);
-    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
-    assert_eq!(lines.len(), 1, "{what}: one line expected: {err}");
-    for n in needles {
-        assert!(lines[0].contains(n), "{what}: {n:?} not in {}", lines[0]);
-    }
-    assert!(!out.exists(), "{what}: {} was written", out.display());
-}
+use common::{assert_ok, assert_refused, fw, s};
 
 fn glb_json(path: &Path) -> serde_json::Value {
     let bytes = std::fs::read(path).unwrap();

@@ -21,7 +21,7 @@ fn main() {
     p.duration_secs = 60.0;
     let session = generate(&p);
     let s = synth::synthesize(&model, &synth::SynthRequest::new(&session)).expect("synth");
-    let contacts = [0, 1].map(|k| s.inputs.iter().map(|f| f.contact[k]).collect());
+    let contacts = s.contacts();
     let motion = s.cleaned;
     for root_mode in [RootMode::InPlace, RootMode::RootMotion] {
         let options = CycleOptions {

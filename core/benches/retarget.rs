@@ -23,7 +23,7 @@ fn main() {
     p.duration_secs = 60.0;
     let session = generate(&p);
     let s = synth::synthesize(&model, &synth::SynthRequest::new(&session)).expect("synth");
-    let contacts: [Vec<bool>; 2] = [0, 1].map(|k| s.inputs.iter().map(|f| f.contact[k]).collect());
+    let contacts: [Vec<bool>; 2] = s.contacts();
     let motion = s.cleaned;
     let source = Character::detect("model", motion.skeleton().clone()).expect("source rig");
 

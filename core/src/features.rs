@@ -99,6 +99,12 @@ pub struct InputFrame {
     pub target_yaw: f32,
 }
 
+/// The contact flags of every frame, per foot (what the foot lock, walk
+/// cycles and footprints read).
+pub fn contact_flags(inputs: &[InputFrame]) -> [Vec<bool>; 2] {
+    [0, 1].map(|k| inputs.iter().map(|f| f.contact[k]).collect())
+}
+
 /// Pad coordinates (x right, y forward) of a character-frame vector.
 pub fn to_pad(local: Vec3) -> Vec2 {
     Vec2::new(-local.x, local.z)

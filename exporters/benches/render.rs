@@ -21,7 +21,7 @@ fn main() {
     let session = generate(&p);
     let model = Model::builtin().expect("model");
     let r = synth::synthesize(&model, &synth::SynthRequest::new(&session)).expect("synth");
-    let contacts = [0, 1].map(|k| r.inputs.iter().map(|f| f.contact[k]).collect());
+    let contacts = r.contacts();
     let scene = Scene::new(&r.cleaned, Some(&contacts));
     let opts = RenderOptions::default();
     let n = r.cleaned.frame_count().min(frames);

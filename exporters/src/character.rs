@@ -188,14 +188,7 @@ pub(crate) fn skin_of(
         }
     };
     let nodes: Vec<gltf::Node> = doc.nodes().collect();
-    let mut parent = vec![None; nodes.len()];
-    for n in &nodes {
-        for c in n.children() {
-            if parent[c.index()].replace(n.index()).is_some() {
-                return Err(format!("node {} is the child of two nodes", c.index()));
-            }
-        }
-    }
+    let parent = crate::gltf_reader::node_parents(&nodes)?;
     let joint_set: Vec<usize> = skin.joints().map(|j| j.index()).collect();
     let mut in_set = vec![false; nodes.len()];
     for &j in &joint_set {
@@ -233,22 +226,7 @@ pub(crate) fn skin_of(
             "the nodes above the skeleton have a non-uniform scale {scale}; not supported"
         ));
     }
-    let mut order = Vec::new();
-    let mut joint_of: Vec<Option<usize>> = vec![None; nodes.len()];
-    let mut stack = vec![root];
-    while let Some(j) = stack.pop() {
-        if joint_of[j].is_some() {
-            return Err(format!("node {j} is its own ancestor (a cycle)"));
-        }
-        joint_of[j] = Some(order.len());
-        order.push(j);
-        let kids: Vec<usize> = nodes[j]
-            .children()
-            .map(|c| c.index())
-            .filter(|&c| in_set[c])
-            .collect();
-        stack.extend(kids.into_iter().rev());
-    }
+    let (order, joint_of) = crate::gltf_reader::joints_depth_first(&nodes, root, &in_set)?;
     if order.len() != joint_set.len() {
         return Err(format!(
             "{} of the skin's {} joints are not below its root joint",

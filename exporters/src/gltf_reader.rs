@@ -158,18 +158,51 @@ fn read_external(path: &Path, uri: &str, length: usize) -> Result<Vec<u8>> {
     Ok(data)
 }
 
-fn from_document(doc: &gltf::Document, buffers: &[Vec<u8>], name: &str) -> Result<Motion, String> {
-    let nodes: Vec<gltf::Node> = doc.nodes().collect();
+/// The parent of every node. The validator checks indices, not the shape
+/// of the hierarchy: a node with two parents is refused, since it would
+/// make a walk of the joints visit it twice.
+pub(crate) fn node_parents(nodes: &[gltf::Node]) -> Result<Vec<Option<usize>>, String> {
     let mut parent = vec![None; nodes.len()];
-    for n in &nodes {
+    for n in nodes {
         for c in n.children() {
-            // The validator checks indices, not the shape of the hierarchy;
-            // a node with two parents would make the walk below visit it twice.
             if parent[c.index()].replace(n.index()).is_some() {
                 return Err(format!("node {} is the child of two nodes", c.index()));
             }
         }
     }
+    Ok(parent)
+}
+
+/// The joints (`in_set`, by node) below `root`, depth first, parents
+/// before children: the order and the joint index of each node.
+pub(crate) fn joints_depth_first(
+    nodes: &[gltf::Node],
+    root: usize,
+    in_set: &[bool],
+) -> Result<(Vec<usize>, Vec<Option<usize>>), String> {
+    let mut order = Vec::new();
+    let mut joint_of: Vec<Option<usize>> = vec![None; nodes.len()];
+    let mut stack = vec![root];
+    while let Some(j) = stack.pop() {
+        // With one parent a node, only a cycle brings a node back.
+        if joint_of[j].is_some() {
+            return Err(format!("node {j} is its own ancestor (a cycle)"));
+        }
+        joint_of[j] = Some(order.len());
+        order.push(j);
+        let kids: Vec<usize> = nodes[j]
+            .children()
+            .map(|c| c.index())
+            .filter(|&c| in_set[c])
+            .collect();
+        stack.extend(kids.into_iter().rev());
+    }
+    Ok((order, joint_of))
+}
+
+fn from_document(doc: &gltf::Document, buffers: &[Vec<u8>], name: &str) -> Result<Motion, String> {
+    let nodes: Vec<gltf::Node> = doc.nodes().collect();
+    let parent = node_parents(&nodes)?;
     // Joint set: the first skin's joints, else every node without a mesh.
     let joint_set: Vec<usize> = match doc.skins().next() {
         Some(skin) => skin.joints().map(|j| j.index()).collect(),
@@ -188,8 +221,7 @@ fn from_document(doc: &gltf::Document, buffers: &[Vec<u8>], name: &str) -> Resul
     for &j in &joint_set {
         in_set[j] = true;
     }
-    // Topological order: depth first from the roots of the joint set.
-    let mut order = Vec::new();
+    // Topological order: depth first from the root of the joint set.
     let roots: Vec<usize> = joint_set
         .iter()
         .copied()
@@ -201,22 +233,7 @@ fn from_document(doc: &gltf::Document, buffers: &[Vec<u8>], name: &str) -> Resul
             roots.len()
         ));
     }
-    let mut joint_of: Vec<Option<usize>> = vec![None; nodes.len()];
-    let mut stack = vec![roots[0]];
-    while let Some(j) = stack.pop() {
-        // With one parent a node, only a cycle brings a node back.
-        if joint_of[j].is_some() {
-            return Err(format!("node {j} is its own ancestor (a cycle)"));
-        }
-        joint_of[j] = Some(order.len());
-        order.push(j);
-        let kids: Vec<usize> = nodes[j]
-            .children()
-            .map(|c| c.index())
-            .filter(|&c| in_set[c])
-            .collect();
-        stack.extend(kids.into_iter().rev());
-    }
+    let (order, joint_of) = joints_depth_first(&nodes, roots[0], &in_set)?;
     let index_of = |node: usize| joint_of.get(node).copied().flatten();
     let mut joints = Vec::with_capacity(order.len());
     let mut rest_t = Vec::new();

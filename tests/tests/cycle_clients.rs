@@ -29,7 +29,7 @@ fn walk_cycle(mode: RootMode) -> Cycle {
     let model = Model::builtin().expect("built-in model");
     let session = generate(&GeneratorParams::walk());
     let s = synth::synthesize(&model, &synth::SynthRequest::new(&session)).expect("synth");
-    let contacts = [0, 1].map(|k| s.inputs.iter().map(|f| f.contact[k]).collect());
+    let contacts = s.contacts();
     let mut motion = s.cleaned;
     motion.set_name("walk");
     make_cycle(

@@ -28,7 +28,7 @@ fn sample_walk_cycle_matches_its_golden_file() {
     let session = Session::load(&workspace_root().join("samples/walk.fwalk.json")).expect("sample");
     let model = Model::builtin().expect("model");
     let s = synth::synthesize(&model, &synth::SynthRequest::new(&session)).expect("synth");
-    let contacts = [0, 1].map(|k| s.inputs.iter().map(|f| f.contact[k]).collect());
+    let contacts = s.contacts();
     let golden = workspace_root().join("tests/golden/cycle");
     let update = std::env::var_os("UPDATE_GOLDEN").is_some();
     let dir = scratch_dir("golden-cycle");

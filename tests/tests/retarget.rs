@@ -334,7 +334,7 @@ fn synthesized_walk() -> (Motion, [Vec<bool>; 2]) {
     let session =
         fingerwalk_core::session::Session::load(&root.join("samples/walk.fwalk.json")).unwrap();
     let r = synth::synthesize(&model, &SynthRequest::new(&session)).unwrap();
-    let contacts = [0, 1].map(|k| r.inputs.iter().map(|f| f.contact[k]).collect());
+    let contacts = r.contacts();
     (r.cleaned, contacts)
 }
 

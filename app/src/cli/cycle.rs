@@ -58,7 +58,7 @@ pub fn run(a: Args<'_>) -> anyhow::Result<()> {
         let model = model_arg::load(a.model)?;
         let result = synth::synthesize(&model, &synth::SynthRequest::new(&session))
             .map_err(|e| named(&e))?;
-        let contacts = [0, 1].map(|k| result.inputs.iter().map(|f| f.contact[k]).collect());
+        let contacts = result.contacts();
         let take = Take::synthesized(&result.raw, &result.cleaned, Some(&contacts));
         make_cycle(&take, &options).map_err(|e| named(&e))?
     };

@@ -97,7 +97,7 @@ fn load(input: &Path, model: Option<&Path>) -> anyhow::Result<(Motion, Option<[V
             let model = model_arg::load(model)?;
             let r = synth::synthesize(&model, &synth::SynthRequest::new(&session))
                 .map_err(|e| anyhow::anyhow!("{}: {e}", input.display()))?;
-            let contacts = [0, 1].map(|k| r.inputs.iter().map(|f| f.contact[k]).collect());
+            let contacts = r.contacts();
             Ok((r.cleaned, Some(contacts)))
         }
         _ => bail!(

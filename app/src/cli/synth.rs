@@ -66,8 +66,7 @@ pub fn run(a: Args<'_>) -> anyhow::Result<()> {
     let mut result = synthesize(&model, &session, a.session, a.raw)?;
     if let Some(target) = &character {
         // The session's contacts hold the feet on the character too.
-        let contacts: [Vec<bool>; 2] =
-            [0, 1].map(|k| result.inputs.iter().map(|f| f.contact[k]).collect());
+        let contacts: [Vec<bool>; 2] = result.contacts();
         result.cleaned =
             super::retarget::onto_character(&result.cleaned, target, Some(contacts.clone()))?;
         result.raw = super::retarget::onto_character(&result.raw, target, Some(contacts))?;

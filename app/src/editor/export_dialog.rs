@@ -536,13 +536,12 @@ mod tests {
         assert_eq!(export_options(&take_rate, &camera, 10, None).fps, None);
     }
 
-    #[test]
-    fn a_walk_cycle_exports_as_a_loop() {
-        let dir = std::env::temp_dir().join(format!("fw-export-cycle-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).expect("dir");
+    /// A procedural walk of `secs` through the built-in model, as the
+    /// dialog gets it (with or without the take's contacts).
+    fn synthesized_source(secs: f32, with_contacts: bool) -> ExportSource {
         let session =
             fingerwalk_core::generator::generate(&fingerwalk_core::generator::GeneratorParams {
-                duration_secs: 4.0,
+                duration_secs: secs,
                 ..fingerwalk_core::generator::GeneratorParams::walk()
             });
         let model = fingerwalk_core::synth::Model::builtin().expect("model");
@@ -551,14 +550,21 @@ mod tests {
             &fingerwalk_core::synth::SynthRequest::new(&session),
         )
         .expect("synth");
-        let contacts = [0, 1].map(|k| r.inputs.iter().map(|f| f.contact[k]).collect());
-        let source = ExportSource {
-            raw: Arc::new(r.raw.clone()),
-            cleaned: Arc::new(r.cleaned.clone()),
-            contacts: Some(contacts),
+        let contacts = r.contacts();
+        ExportSource {
+            raw: Arc::new(r.raw),
+            cleaned: Arc::new(r.cleaned),
+            contacts: with_contacts.then_some(contacts),
             camera: CameraSettings::default(),
             loop_region: None,
-        };
+        }
+    }
+
+    #[test]
+    fn a_walk_cycle_exports_as_a_loop() {
+        let dir = std::env::temp_dir().join(format!("fw-export-cycle-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("dir");
+        let source = synthesized_source(4.0, true);
         let s = ExportSettings {
             format: Format::Bvh,
             path: dir.join("loop.bvh").to_string_lossy().into_owned(),
@@ -591,25 +597,8 @@ mod tests {
     fn exports_resample_to_the_chosen_rate_and_say_so() {
         let dir = std::env::temp_dir().join(format!("fw-export-fps-{}", std::process::id()));
         std::fs::create_dir_all(&dir).expect("dir");
-        let session =
-            fingerwalk_core::generator::generate(&fingerwalk_core::generator::GeneratorParams {
-                duration_secs: 2.0,
-                ..fingerwalk_core::generator::GeneratorParams::walk()
-            });
-        let model = fingerwalk_core::synth::Model::builtin().expect("model");
-        let r = fingerwalk_core::synth::synthesize(
-            &model,
-            &fingerwalk_core::synth::SynthRequest::new(&session),
-        )
-        .expect("synth");
-        let frames = r.cleaned.frame_count();
-        let source = ExportSource {
-            raw: Arc::new(r.raw.clone()),
-            cleaned: Arc::new(r.cleaned.clone()),
-            contacts: None,
-            camera: CameraSettings::default(),
-            loop_region: None,
-        };
+        let source = synthesized_source(2.0, false);
+        let frames = source.cleaned.frame_count();
         let mut s = ExportSettings {
             format: Format::Bvh,
             path: dir.join("take24").to_string_lossy().into_owned(),

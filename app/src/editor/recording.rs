@@ -51,13 +51,14 @@ impl ActiveRecording {
     }
 }
 
-/// Whether a batch of pad input starts the take: a finger down, or a turn.
-fn starts_take(events: &[PadEvent], steer_rad: f32) -> Option<f64> {
+/// When a batch of pad input starts the take: at its first finger down,
+/// or `now` for a turn (keys and the wheel have no event time).
+fn take_start(events: &[PadEvent], steer_rad: f32, now: f64) -> Option<f64> {
     events
         .iter()
         .find(|e| matches!(e.phase, PointerPhase::Down { .. }))
         .map(|e| e.time_secs)
-        .or((steer_rad != 0.0).then_some(f64::NAN))
+        .or((steer_rad != 0.0).then_some(now))
 }
 
 impl EditorApp {
@@ -68,14 +69,13 @@ impl EditorApp {
         let keep_lead_in = self.keep_lead_in;
         let recorder = if let Some(r) = &mut self.rt.recording {
             if r.recorder.is_none()
-                && let Some(t) = starts_take(events, steer_rad)
+                && let Some(t) = take_start(events, steer_rad, now)
             {
-                let origin = if t.is_finite() { t } else { now };
                 r.recorder = Some(Recorder::new(RecorderConfig {
                     origin_secs: if keep_lead_in {
                         r.config.origin_secs
                     } else {
-                        origin
+                        t
                     },
                     ..r.config.clone()
                 }));

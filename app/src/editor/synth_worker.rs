@@ -291,8 +291,7 @@ fn whole_take(
     };
     match cache.synthesize(model, &SynthRequest::new(session).progress(&progress)) {
         Ok(r) => {
-            let contacts =
-                [0, 1].map(|k| r.inputs.iter().map(|f| f.contact[k]).collect::<Vec<bool>>());
+            let contacts = r.contacts();
             Some(Ok(TakeMotion {
                 revision,
                 raw: Arc::new(r.raw),

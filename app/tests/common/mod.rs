@@ -41,3 +41,34 @@ pub fn make_dataset(clips: &Path, out: &Path, extra: &[&str]) {
         .expect("run fingerwalk dataset");
     assert!(st.success(), "fingerwalk dataset failed");
 }
+
+/// Output bytes as text.
+pub fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+/// The command succeeded; its stdout.
+pub fn assert_ok(what: &str, o: &Output) -> String {
+    assert!(
+        o.status.success(),
+        "{what}: {:?}\nstdout: {}\nstderr: {}",
+        o.status,
+        text(&o.stdout),
+        text(&o.stderr)
+    );
+    text(&o.stdout)
+}
+
+/// Exit 1, one line on stderr with every needle, and no output file; the
+/// line.
+pub fn assert_refused(what: &str, o: &Output, out: &Path, needles: &[&str]) -> String {
+    let err = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{what}: {:?}: {err}", o.status);
+    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "{what}: one line expected: {err}");
+    for n in needles {
+        assert!(lines[0].contains(n), "{what}: {n:?} not in {}", lines[0]);
+    }
+    assert!(!out.exists(), "{what}: {} was written", out.display());
+    lines[0].to_owned()
+}

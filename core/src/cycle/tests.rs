@@ -24,7 +24,7 @@ fn synth(params: &GeneratorParams) -> Take {
     let session = generate(params);
     let m = model.lock().expect("model lock");
     let s = synthesize(&m, &SynthRequest::new(&session)).expect("synthesizes");
-    let contacts = [0, 1].map(|k| s.inputs.iter().map(|f| f.contact[k]).collect());
+    let contacts = s.contacts();
     Take {
         motion: s.cleaned,
         contacts,

@@ -89,7 +89,7 @@ impl SynthCache {
         let raw = motion_from_frames(model, &self.frames, &name, model.meta.fps);
         let network_time = start_time.elapsed();
         let cleaned = if request.options.foot_lock {
-            let contacts = [0, 1].map(|k| self.inputs.iter().map(|f| f.contact[k]).collect());
+            let contacts = crate::features::contact_flags(&self.inputs);
             foot_lock(&raw, &model.rig, &contacts).map_err(SynthError::FootLock)?
         } else {
             raw.clone()

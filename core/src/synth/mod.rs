@@ -90,6 +90,14 @@ pub struct Synthesis {
     pub total_time: Duration,
 }
 
+impl Synthesis {
+    /// The contact flags of every frame, per foot, as the take was
+    /// synthesized with them.
+    pub fn contacts(&self) -> [Vec<bool>; 2] {
+        crate::features::contact_flags(&self.inputs)
+    }
+}
+
 impl Model {
     /// Local translations and rotations of every skeleton joint for one
     /// synthesized frame. Joints above the hips keep their rest transform;

@@ -22,7 +22,7 @@ fn walk() -> &'static (Motion, Motion, [Vec<bool>; 2]) {
         });
         let model = Model::builtin().expect("built-in model");
         let r = synth::synthesize(&model, &synth::SynthRequest::new(&session)).expect("synthesis");
-        let contacts = [0, 1].map(|k| r.inputs.iter().map(|f| f.contact[k]).collect());
+        let contacts = r.contacts();
         (r.raw, r.cleaned, contacts)
     })
 }
