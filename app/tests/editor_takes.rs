@@ -310,3 +310,47 @@ fn the_export_dialog_shows_its_path_and_asks_before_replacing() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn save_never_writes_over_a_shipped_sample() {
+    let sample =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../samples/walk.fwalk.json");
+    let before = std::fs::read(&sample).expect("the shipped sample");
+    let mut h = loaded();
+    let ctx = egui::Context::default();
+    h.state_mut().apply(
+        &ctx,
+        fingerwalk::editor::commands::Command::Open(sample.clone()),
+    );
+    h.step();
+    h.state_mut().apply(
+        &ctx,
+        fingerwalk::editor::commands::Command::Trim {
+            start_secs: 0.5,
+            end_secs: 2.0,
+        },
+    );
+    h.step();
+    assert!(h.state().rt.doc.is_dirty(), "{}", status_text(&h));
+    // Save asks where instead of writing over the sample.
+    h.key_press_modifiers(egui::Modifiers::COMMAND, Key::S);
+    h.step();
+    let _ = h.get_by_label("Save the session as");
+    assert!(
+        status_text(&h).contains("shipped sample"),
+        "{}",
+        status_text(&h)
+    );
+    // Naming the sample itself is refused too.
+    h.state_mut().apply(
+        &ctx,
+        fingerwalk::editor::commands::Command::SaveAs(sample.clone()),
+    );
+    h.step();
+    assert_eq!(
+        std::fs::read(&sample).expect("sample"),
+        before,
+        "the sample is untouched"
+    );
+    assert!(h.state().rt.doc.is_dirty(), "nothing was saved");
+}

@@ -69,6 +69,7 @@ fn main() {
         .synthesize(&model, &synth::SynthRequest::new(&session))
         .expect("synth");
     let mut edit_ms = Vec::new();
+    let mut preview_ms = Vec::new();
     for k in 0..5 {
         let id = session
             .contacts(fingerwalk_core::session::Foot::Left)
@@ -90,10 +91,15 @@ fn main() {
             .expect("edit");
         let edited = editor.session().clone();
         let t = Instant::now();
+        // What the editor shows first: the preview, exact from the start
+        // to 3 s past the edit.
+        let shown = std::cell::Cell::new(None);
+        let preview = |_: synth::Synthesis| shown.set(Some(t.elapsed().as_secs_f64() * 1000.0));
         cache
-            .synthesize(&model, &synth::SynthRequest::new(&edited))
+            .synthesize(&model, &synth::SynthRequest::new(&edited).preview(&preview))
             .expect("synth");
         edit_ms.push(t.elapsed().as_secs_f64() * 1000.0);
+        preview_ms.push(shown.get().expect("an edit in the middle is previewed"));
         let steps = cache.last_steps;
         if k == 0 {
             println!(
@@ -103,6 +109,11 @@ fn main() {
         }
     }
     edit_ms.sort_by(f64::total_cmp);
+    preview_ms.sort_by(f64::total_cmp);
+    println!(
+        "edit in the middle of the 60 s take: shown (preview exact to 3 s past the edit, whole take posed and foot-locked) in {:.1} ms (median of 5, min {:.1}, max {:.1})",
+        preview_ms[2], preview_ms[0], preview_ms[4]
+    );
     println!(
         "edit in the middle of the 60 s take: result in {:.1} ms (median of 5, min {:.1}, max {:.1}; full re-synthesis {:.0} ms)",
         edit_ms[2],

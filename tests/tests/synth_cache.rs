@@ -156,3 +156,90 @@ fn a_cancelled_run_leaves_a_cache_that_still_gives_the_right_take() {
             .cleaned
     );
 }
+
+#[test]
+fn an_edit_far_from_the_end_shows_a_preview_exact_up_to_the_edit_and_then_the_whole_take() {
+    let model = Model::builtin().expect("model");
+    let s = take(20.0);
+    let n = s.frame_count();
+    let previews = std::cell::RefCell::new(Vec::new());
+    let keep = |p: synth::Synthesis| previews.borrow_mut().push(p);
+    let mut cache = SynthCache::default();
+    cache
+        .synthesize(&model, &SynthRequest::new(&s).preview(&keep))
+        .expect("first");
+    assert!(
+        previews.borrow().is_empty(),
+        "a first synthesis has nothing to preview with"
+    );
+
+    let id = contact_near(&s, Foot::Right, 6.0);
+    let b = edited(
+        &s,
+        Edit::MoveContact {
+            id,
+            delta_secs: -2.0 / 30.0,
+        },
+    );
+    let done = cache
+        .synthesize(&model, &SynthRequest::new(&b).preview(&keep))
+        .expect("edit");
+    assert_eq!(
+        done.exact_until, None,
+        "the call's result is the whole take"
+    );
+    let full = synth::synthesize(&model, &SynthRequest::new(&b)).expect("full");
+    assert_eq!(
+        done.cleaned, full.cleaned,
+        "a preview changes nothing in the result"
+    );
+
+    let previews = previews.into_inner();
+    assert_eq!(previews.len(), 1, "one preview per edit");
+    let p = &previews[0];
+    let exact = p.exact_until.expect("a preview says where it is exact");
+    let edit_frame = (s.contact(id).map(|(_, c)| c.start_secs).expect("contact") * 30.0) as usize;
+    assert!(
+        exact > edit_frame + synth::PREVIEW_FRAMES / 2 && exact < n - synth::PREVIEW_FRAMES,
+        "exact up to {exact} for an edit at frame {edit_frame} of {n}"
+    );
+    assert_eq!(p.raw.frame_count(), n, "the preview covers the whole take");
+    for i in 0..exact {
+        assert_eq!(
+            (p.raw.translations(i), p.raw.rotations(i)),
+            (full.raw.translations(i), full.raw.rotations(i)),
+            "frame {i} of the preview is the final one"
+        );
+    }
+    // The previous take follows on from the new frames without a jump:
+    // the hips move no more than a running step's distance.
+    let hips = |m: &fingerwalk_core::Motion, i: usize| {
+        let mut w = Vec::new();
+        m.world_transforms(i, &mut w);
+        w[0].translation
+    };
+    let jump = hips(&p.raw, exact).distance(hips(&p.raw, exact - 1));
+    assert!(
+        jump < 0.15,
+        "the hips jump {jump} m where the preview meets the previous take"
+    );
+
+    // An edit near the end re-runs a few steps: no preview.
+    let late = contact_near(&b, Foot::Left, 19.0);
+    let c = edited(
+        &b,
+        Edit::MoveContact {
+            id: late,
+            delta_secs: 1.0 / 30.0,
+        },
+    );
+    let called = std::cell::Cell::new(false);
+    let flag = |_: synth::Synthesis| called.set(true);
+    cache
+        .synthesize(&model, &SynthRequest::new(&c).preview(&flag))
+        .expect("late edit");
+    assert!(
+        !called.get(),
+        "no preview when the whole take is nearly there"
+    );
+}

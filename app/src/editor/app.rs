@@ -91,8 +91,14 @@ pub struct Runtime {
     pub model_error: Option<String>,
     pub take: Option<TakeView>,
     pub synth_progress: Option<(usize, usize)>,
+    /// While an edit's preview is shown: the frame up to which it is exact
+    /// (the rest is being re-made).
+    pub synth_preview: Option<usize>,
     pub synth_error: Option<String>,
     pub(super) requested_revision: u64,
+    /// When the requested revision was asked for, until its whole take is
+    /// shown; `true` once a take for it (a preview) was shown.
+    pub(super) requested_at: Option<(std::time::Instant, bool)>,
     pub(super) recording: Option<ActiveRecording>,
     /// Interprets pad input when not recording, for the trails.
     pub(super) practice: Option<Recorder>,
@@ -141,8 +147,10 @@ impl Default for Runtime {
             model_error: None,
             take: None,
             synth_progress: None,
+            synth_preview: None,
             synth_error: None,
             requested_revision: 0,
+            requested_at: None,
             recording: None,
             practice: None,
             reference: None,

@@ -109,7 +109,18 @@ impl EditorApp {
                 }
             }
             Command::Save => match rt.doc.path.clone() {
-                Some(p) => self.save_to(&p, now),
+                Some(p) if !files::is_shipped_sample(&p) => self.save_to(&p, now),
+                Some(p) => {
+                    rt.set_status(
+                        now,
+                        format!(
+                            "{} is a shipped sample: save your take under a new name",
+                            p.display()
+                        ),
+                        false,
+                    );
+                    self.apply(ctx, Command::Show(Dialog::SaveAs));
+                }
                 None => self.apply(ctx, Command::Show(Dialog::SaveAs)),
             },
             Command::SaveAs(p) => {
@@ -257,7 +268,8 @@ impl EditorApp {
     }
 
     /// What the export dialog writes: the reference clip when it is shown,
-    /// else the synthesized take (and its loop region for a walk cycle).
+    /// else the synthesized take (and its loop region for a walk cycle);
+    /// nothing while an edit's preview stands in for the take.
     pub fn export_source(&self) -> Option<ExportSource> {
         if let Some(r) = self
             .rt
@@ -272,6 +284,9 @@ impl EditorApp {
                 camera: self.camera.clone(),
                 loop_region: None,
             });
+        }
+        if self.rt.synth_preview.is_some() {
+            return None;
         }
         self.rt.take.as_ref().map(|t| ExportSource {
             raw: t.motion.raw.clone(),
@@ -302,23 +317,26 @@ impl EditorApp {
                         self.rt.synth_progress = Some((done, total));
                     }
                 }
+                Reply::Preview {
+                    revision,
+                    take,
+                    exact_until,
+                } => {
+                    if revision == self.rt.requested_revision {
+                        self.rt.synth_preview = Some(exact_until);
+                        self.show_take(take, true);
+                    }
+                }
                 Reply::Done { revision, result } => {
                     if revision != self.rt.requested_revision {
                         continue;
                     }
                     self.rt.synth_progress = None;
+                    self.rt.synth_preview = None;
                     match result {
                         Ok(m) => {
                             self.rt.synth_error = None;
-                            self.rt.content_counter += 1;
-                            let scene_raw = Arc::new(Scene::new(&m.raw, Some(&m.contacts)));
-                            let scene_cleaned = Arc::new(Scene::new(&m.cleaned, Some(&m.contacts)));
-                            self.rt.take = Some(TakeView {
-                                motion: m,
-                                scene_raw,
-                                scene_cleaned,
-                                content_id: self.rt.content_counter,
-                            });
+                            self.show_take(m, false);
                         }
                         Err(e) => self.rt.synth_error = Some(e),
                     }
@@ -330,6 +348,23 @@ impl EditorApp {
                         .set_status(now, format!("live synthesis stopped: {e}"), true);
                 }
             }
+        }
+    }
+
+    /// Shows a synthesized take (an edit's preview or the whole take).
+    fn show_take(&mut self, m: synth_worker::TakeMotion, preview: bool) {
+        self.rt.content_counter += 1;
+        let scene_raw = Arc::new(Scene::new(&m.raw, Some(&m.contacts)));
+        let scene_cleaned = Arc::new(Scene::new(&m.cleaned, Some(&m.contacts)));
+        self.rt.take = Some(TakeView {
+            motion: m,
+            scene_raw,
+            scene_cleaned,
+            content_id: self.rt.content_counter,
+        });
+        if let Some((asked, shown)) = self.rt.requested_at {
+            self.rt.stats.take_shown(asked, preview, !shown);
+            self.rt.requested_at = (preview).then_some((asked, true));
         }
     }
 
@@ -355,6 +390,7 @@ impl EditorApp {
         let first = rt.take.is_none() && rt.requested_revision == 0;
         if force || (changed && (self.auto_resynthesize || first)) {
             rt.requested_revision = rev;
+            rt.requested_at = Some((std::time::Instant::now(), false));
             rt.synth_progress = Some((0, rt.doc.session().frame_count()));
             rt.synth_error = None;
             worker.synthesize(rev, rt.doc.session().clone());
@@ -424,6 +460,14 @@ impl EditorApp {
     }
 
     pub(super) fn save_to(&mut self, path: &Path, now: f64) {
+        if files::is_shipped_sample(path) {
+            let message = format!(
+                "cannot save: {} is a shipped sample; choose another name",
+                path.display()
+            );
+            self.rt.set_status(now, message, true);
+            return;
+        }
         match self.rt.doc.session().save(path) {
             Ok(()) => {
                 self.rt.doc.mark_saved(Some(path.to_path_buf()));

@@ -64,11 +64,33 @@ pub fn takes_dir() -> PathBuf {
     }
 }
 
+/// Whether `path` is one of the samples shipped in a fingerwalk checkout
+/// (`samples/` beside the workspace's `Cargo.toml`): Save never writes over
+/// one (it asks where, as for a new take).
+pub fn is_shipped_sample(path: &Path) -> bool {
+    let Ok(full) = path.canonicalize() else {
+        return false;
+    };
+    let Some(dir) = full
+        .parent()
+        .filter(|d| d.file_name() == Some("samples".as_ref()))
+    else {
+        return false;
+    };
+    dir.parent().is_some_and(|root| {
+        root.join("app/src/editor").is_dir()
+            && std::fs::read_to_string(root.join("Cargo.toml"))
+                .is_ok_and(|text| text.contains("[workspace]"))
+    })
+}
+
 /// Where Save As starts: the take's own folder (or [`takes_dir`] for a
-/// take that has no file yet) and a name that no file there has, from the
-/// take's name, so that saving never replaces a file by accident.
+/// take that has no file yet or a shipped sample) and a name that no file
+/// there has, from the take's name, so that saving never replaces a file
+/// by accident.
 pub fn save_as_start(current: Option<&Path>, take_name: &str) -> PathBuf {
     let dir = current
+        .filter(|p| !is_shipped_sample(p))
         .and_then(Path::parent)
         .filter(|d| !d.as_os_str().is_empty())
         .map_or_else(takes_dir, Path::to_path_buf);
@@ -279,6 +301,32 @@ mod tests {
         assert_eq!(r.len(), MAX_RECENT);
         assert_eq!(r[0], PathBuf::from("/nonexistent/14.fwalk.json"));
         assert_eq!(r[1], PathBuf::from("/nonexistent/13.fwalk.json"));
+    }
+
+    #[test]
+    fn the_samples_of_a_checkout_are_shipped_samples_and_copies_are_not() {
+        let here = Path::new(env!("CARGO_MANIFEST_DIR")).join("../samples/walk.fwalk.json");
+        assert!(is_shipped_sample(&here), "{}", here.display());
+        let root = std::env::temp_dir().join(format!("fw-sample-{}", std::process::id()));
+        std::fs::create_dir_all(root.join("app/src/editor")).expect("dir");
+        std::fs::create_dir_all(root.join("samples")).expect("dir");
+        std::fs::create_dir_all(root.join("mine")).expect("dir");
+        let sample = root.join("samples/walk.fwalk.json");
+        let copy = root.join("mine/walk.fwalk.json");
+        std::fs::write(&sample, "{}").expect("write");
+        std::fs::write(&copy, "{}").expect("write");
+        std::fs::write(root.join("Cargo.toml"), "[package]\n").expect("write");
+        assert!(!is_shipped_sample(&sample), "not a workspace");
+        std::fs::write(root.join("Cargo.toml"), "[workspace]\n").expect("write");
+        assert!(is_shipped_sample(&sample));
+        assert!(!is_shipped_sample(&copy), "a copy elsewhere is the user's");
+        assert!(!is_shipped_sample(&root.join("samples/none.fwalk.json")));
+        // Save As from a sample starts in the user's folder.
+        assert_eq!(
+            save_as_start(Some(&sample), "walk").parent(),
+            Some(takes_dir().as_path())
+        );
+        std::fs::remove_dir_all(&root).ok();
     }
 
     #[test]

@@ -31,6 +31,39 @@ pub struct FrameStats {
     pub all_cpu_ms: Vec<f32>,
     /// (mean, max) of the live synthesis steps of the last recording.
     pub live_step_ms: Option<(f32, f32)>,
+    /// Every re-synthesis since start: how long until the viewport showed
+    /// it (posing, foot lock and the scenes included).
+    pub edits: Vec<EditShown>,
+}
+
+/// One re-synthesis as the animator saw it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EditShown {
+    /// From the request to the first take shown for it.
+    pub shown_ms: f32,
+    /// The first take shown was a preview (exact past the edit, the rest
+    /// following), not yet the whole take.
+    pub preview: bool,
+    /// From the request to the whole take shown.
+    pub done_ms: Option<f32>,
+}
+
+impl FrameStats {
+    /// A take for the request made at `asked` was shown (a preview, or the
+    /// whole take).
+    pub fn take_shown(&mut self, asked: Instant, preview: bool, first: bool) {
+        let ms = asked.elapsed().as_secs_f32() * 1000.0;
+        if first {
+            self.edits.push(EditShown {
+                shown_ms: ms,
+                preview,
+                done_ms: None,
+            });
+        }
+        if !preview && let Some(e) = self.edits.last_mut() {
+            e.done_ms = Some(ms);
+        }
+    }
 }
 
 impl FrameStats {
@@ -85,7 +118,7 @@ impl FrameStats {
         }
         self.last_report = Some(now);
         let line = format!(
-            "editor stats: {} frames, ui {}, frame cpu (ui + paint) {}, frame interval {}, viewport render {}{}",
+            "editor stats: {} frames, ui {}, frame cpu (ui + paint) {}, frame interval {}, viewport render {}{}{}",
             self.window_ms.len(),
             summary(&self.window_ms),
             if self.cpu_ms.is_empty() {
@@ -105,6 +138,17 @@ impl FrameStats {
             },
             self.live_step_ms
                 .map(|(m, x)| format!(", live synth step mean {m:.2} ms max {x:.2} ms"))
+                .unwrap_or_default(),
+            self.edits
+                .last()
+                .map(|e| format!(
+                    ", last edit shown in {:.0} ms{}",
+                    e.shown_ms,
+                    e.done_ms
+                        .filter(|_| e.preview)
+                        .map(|d| format!(" (preview; whole take {d:.0} ms)"))
+                        .unwrap_or_default()
+                ))
                 .unwrap_or_default()
         );
         self.mean_ms = Some(mean(&self.window_ms));

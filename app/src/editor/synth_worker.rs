@@ -56,6 +56,14 @@ pub enum Reply {
         done: usize,
         total: usize,
     },
+    /// An early look at an edit's re-synthesis: exact up to
+    /// `exact_until`, the previous take moved onto the new path after it
+    /// (see `SynthCache`); a `Done` for the same revision follows.
+    Preview {
+        revision: u64,
+        take: TakeMotion,
+        exact_until: usize,
+    },
     Done {
         revision: u64,
         result: Result<TakeMotion, String>,
@@ -289,17 +297,28 @@ fn whole_take(
         }
         true
     };
-    match cache.synthesize(model, &SynthRequest::new(session).progress(&progress)) {
-        Ok(r) => {
-            let contacts = r.contacts();
-            Some(Ok(TakeMotion {
+    let take = |r: fingerwalk_core::synth::Synthesis| TakeMotion {
+        revision,
+        contacts: r.contacts(),
+        raw: Arc::new(r.raw),
+        cleaned: Arc::new(r.cleaned),
+        elapsed: start.elapsed(),
+    };
+    let preview = |r: fingerwalk_core::synth::Synthesis| {
+        if latest.load(Ordering::SeqCst) == revision {
+            let exact_until = r.exact_until.unwrap_or(0);
+            send(Reply::Preview {
                 revision,
-                raw: Arc::new(r.raw),
-                cleaned: Arc::new(r.cleaned),
-                contacts,
-                elapsed: start.elapsed(),
-            }))
+                take: take(r),
+                exact_until,
+            });
         }
+    };
+    let request = SynthRequest::new(session)
+        .progress(&progress)
+        .preview(&preview);
+    match cache.synthesize(model, &request) {
+        Ok(r) => Some(Ok(take(r))),
         Err(SynthError::Cancelled) => None,
         Err(e) => Some(Err(e.to_string())),
     }

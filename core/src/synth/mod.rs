@@ -15,7 +15,7 @@ use std::time::Duration;
 
 use glam::{Quat, Vec3};
 
-pub use cache::{CHECKPOINT_FRAMES, SynthCache};
+pub use cache::{CHECKPOINT_FRAMES, PREVIEW_FRAMES, SynthCache};
 pub use footlock::{BLEND_FRAMES, foot_lock};
 pub use model::{
     CONTACT_DIM, CheckedMeta, MetaShapes, Model, ModelError, ModelFiles, ModelMeta, RawNetworks,
@@ -63,6 +63,10 @@ pub enum SynthError {
 /// false cancels ([`SynthError::Cancelled`]).
 pub type Progress<'a> = &'a dyn Fn(usize, usize) -> bool;
 
+/// Given an early result of a re-synthesis (see [`SynthCache`]): exact up
+/// to [`Synthesis::exact_until`], the previous take after it.
+pub type Preview<'a> = &'a dyn Fn(Synthesis);
+
 /// Options of a whole-take synthesis.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SynthOptions {
@@ -88,6 +92,11 @@ pub struct Synthesis {
     /// Time spent in the networks and posing (not the clean-up).
     pub network_time: Duration,
     pub total_time: Duration,
+    /// None for a whole take. For a preview ([`SynthRequest::preview`]):
+    /// the frames before this one are the networks' final output; from it
+    /// on they are the previous take's, moved onto the new path, until
+    /// the exact result replaces them.
+    pub exact_until: Option<usize>,
 }
 
 impl Synthesis {
@@ -171,6 +180,9 @@ pub struct SynthRequest<'a> {
     pub start: Option<&'a Start>,
     /// Told (frames done, total) as frames are made; false cancels.
     pub progress: Option<Progress<'a>>,
+    /// Given an early result when an edit's re-synthesis has a long way
+    /// to go (through a [`SynthCache`] only; see there).
+    pub preview: Option<Preview<'a>>,
 }
 
 impl<'a> SynthRequest<'a> {
@@ -181,6 +193,7 @@ impl<'a> SynthRequest<'a> {
             options: SynthOptions::default(),
             start: None,
             progress: None,
+            preview: None,
         }
     }
 
@@ -199,6 +212,13 @@ impl<'a> SynthRequest<'a> {
             ..self
         }
     }
+
+    pub fn preview(self, preview: Preview<'a>) -> Self {
+        Self {
+            preview: Some(preview),
+            ..self
+        }
+    }
 }
 
 impl std::fmt::Debug for SynthRequest<'_> {
@@ -208,6 +228,7 @@ impl std::fmt::Debug for SynthRequest<'_> {
             .field("options", &self.options)
             .field("start", &self.start.is_some())
             .field("progress", &self.progress.is_some())
+            .field("preview", &self.preview.is_some())
             .finish()
     }
 }

@@ -90,7 +90,13 @@ pub fn toolbar_ui(ui: &mut egui::Ui, app: &EditorApp, cmds: &mut Vec<Command>) {
                 egui::ProgressBar::new(done as f32 / total.max(1) as f32)
                     .desired_width(120.0)
                     .text(format!("synthesis {done}/{total}")),
-            );
+            )
+            .on_hover_text(match rt.synth_preview {
+                Some(f) => format!(
+                    "the edit is shown; frames from {f} on are the previous take's until they are re-made"
+                ),
+                None => "the networks run forward from the first edited frame".to_string(),
+            });
         }
         ui.separator();
         loop_controls(ui, app, cmds);
