@@ -58,6 +58,13 @@ fn pauses_stand_still_and_the_walk_goes_on_between_them() {
     let fps = session.fps();
     let track = hips_track(&out.cleaned);
     let lead_in = mean_speed(&track, fps, 0.0, 1.9);
+    for k in 0..8 {
+        eprintln!(
+            "DBG {} {:.3}",
+            k as f32 * 0.25,
+            mean_speed(&track, fps, k as f32 * 0.25, k as f32 * 0.25 + 0.25)
+        );
+    }
     // A stop and the end reach a stand within a second.
     let stop = mean_speed(&track, fps, 7.0, 8.4);
     let end = mean_speed(&track, fps, 13.0, 13.9);
@@ -65,13 +72,13 @@ fn pauses_stand_still_and_the_walk_goes_on_between_them() {
     eprintln!(
         "hips speed: lead-in {lead_in:.3} m/s, stop {stop:.3} m/s, end {end:.3} m/s, walking {walking:.3} m/s"
     );
-    // The first model glided through such pauses at about 3.5 m/s; the
-    // shipped one sways at 0.08-0.18 m/s (issue #13's target, 0.02 m/s, is
-    // not met yet). The bounds catch a glide, not the sway.
+    // The first model glided through such pauses at about 3.5 m/s, the
+    // networks of the shipped one at 0.08-0.18 m/s; the stand hold of the
+    // clean-up keeps the hips within issue #13's 2 cm/s.
     for (what, v, most) in [
-        ("lead-in", lead_in, 0.3),
-        ("stop", stop, 0.15),
-        ("end", end, 0.15),
+        ("lead-in", lead_in, 0.02),
+        ("stop", stop, 0.02),
+        ("end", end, 0.02),
     ] {
         assert!(
             v <= most,
@@ -81,5 +88,21 @@ fn pauses_stand_still_and_the_walk_goes_on_between_them() {
     assert!(
         walking >= 0.8,
         "the walk between the pauses moves at {walking:.3} m/s"
+    );
+    // The walk after the stop is under way within a second of its first
+    // step, and holding the stands made no jump in the path.
+    let after = mean_speed(&track, fps, 9.5, 11.5);
+    assert!(
+        after >= 0.8,
+        "the walk after the stop moves at {after:.3} m/s"
+    );
+    let jump = track
+        .windows(2)
+        .map(|w| w[1].distance(w[0]))
+        .fold(0.0f32, f32::max);
+    assert!(
+        jump * fps < 2.5,
+        "the hips move {jump:.3} m in one frame ({:.2} m/s)",
+        jump * fps
     );
 }

@@ -6,7 +6,8 @@
 use glam::Vec3;
 
 use super::series::{Mean, horizontal};
-use crate::features::{InputFrame, runs};
+#[cfg(test)]
+use crate::features::InputFrame;
 
 /// The tracks the standing measures read (world metres, one per frame).
 pub struct StandingTracks<'a> {
@@ -41,27 +42,7 @@ impl Standing {
     }
 }
 
-/// The shortest time with both feet in contact that counts as standing:
-/// longer than a walk's double support (a tenth to a fifth of a second),
-/// so that locomotion takes have few or no standing frames.
-pub const MIN_STAND_SECS: f32 = 0.5;
-
-/// True where the input has both feet in contact, in a stretch of at least
-/// [`MIN_STAND_SECS`].
-pub fn stands(inputs: &[InputFrame], fps: f32) -> Vec<bool> {
-    let both: Vec<bool> = inputs
-        .iter()
-        .map(|f| f.contact[0] && f.contact[1])
-        .collect();
-    let min_frames = (MIN_STAND_SECS * fps).ceil().max(1.0) as usize;
-    let mut out = vec![false; both.len()];
-    for (a, b) in runs(&both, true) {
-        if b - a >= min_frames {
-            out[a..b].iter_mut().for_each(|x| *x = true);
-        }
-    }
-    out
-}
+pub use crate::session::pauses::{MIN_STAND_SECS, stands};
 
 pub fn standing(tracks: &StandingTracks<'_>, stand: &[bool], fps: f32) -> Standing {
     let mut s = Standing::default();

@@ -23,7 +23,7 @@
 
 use glam::Vec2;
 
-use crate::features::InputFrame;
+use crate::features::{InputFrame, runs};
 
 /// The longest time without contact that is still a flight phase.
 ///
@@ -99,6 +99,28 @@ impl LivePauses {
 /// standing time: both feet down at the stance.
 pub fn is_standing(frame: &InputFrame) -> bool {
     frame.contact == [true, true] && frame.pad == STANCE_PAD
+}
+
+/// The shortest time with both feet in contact that counts as standing:
+/// longer than a walk's double support (a tenth to a fifth of a second),
+/// so that locomotion takes have few or no standing frames.
+pub const MIN_STAND_SECS: f32 = 0.5;
+
+/// True where the input has both feet in contact, in a stretch of at least
+/// [`MIN_STAND_SECS`].
+pub fn stands(inputs: &[InputFrame], fps: f32) -> Vec<bool> {
+    let both: Vec<bool> = inputs
+        .iter()
+        .map(|f| f.contact[0] && f.contact[1])
+        .collect();
+    let min_frames = (MIN_STAND_SECS * fps).ceil().max(1.0) as usize;
+    let mut out = vec![false; both.len()];
+    for (a, b) in runs(&both, true) {
+        if b - a >= min_frames {
+            out[a..b].iter_mut().for_each(|x| *x = true);
+        }
+    }
+    out
 }
 
 #[cfg(test)]

@@ -22,7 +22,7 @@ use std::time::Instant;
 use super::stream::{Stream, StreamState, SynthFrame};
 use super::{
     Model, Progress, Start, SynthError, SynthOptions, SynthRequest, Synthesis, foot_lock,
-    motion_from_frames, target_ahead,
+    motion_from_frames, stand_hold, target_ahead,
 };
 use crate::features::InputFrame;
 use crate::mocap_session::session_inputs;
@@ -234,7 +234,8 @@ fn result(
     let network_time = start_time.elapsed();
     let cleaned = if options.foot_lock {
         let contacts = crate::features::contact_flags(inputs);
-        foot_lock(&raw, &model.rig, &contacts).map_err(SynthError::FootLock)?
+        let held = stand_hold(&raw, &model.rig, inputs).map_err(SynthError::FootLock)?;
+        foot_lock(&held, &model.rig, &contacts).map_err(SynthError::FootLock)?
     } else {
         raw.clone()
     };

@@ -2,13 +2,15 @@
 //! per-frame network inputs ([`crate::mocap_session::session_inputs`]), the
 //! movement and pose networks run frame by frame ([`Stream`]), the states
 //! are posed on the model's skeleton (bone lengths exact), and an optional
-//! foot-lock clean-up holds planted feet in place.
+//! clean-up holds the body where the session stands ([`stand_hold`]) and
+//! planted feet in place ([`foot_lock`]).
 
 mod cache;
 mod footlock;
 pub mod inputs;
 mod model;
 mod onnx;
+mod standhold;
 mod stream;
 
 use std::time::Duration;
@@ -21,6 +23,7 @@ pub use model::{
     CONTACT_DIM, CheckedMeta, MetaShapes, Model, ModelError, ModelFiles, ModelMeta, RawNetworks,
     TARGET_DIM, builtin_files,
 };
+pub use standhold::{RAMP_FRAMES, stand_hold};
 pub use stream::{Stream, StreamState, SynthFrame};
 
 use crate::features::InputFrame;
@@ -51,8 +54,8 @@ pub enum SynthError {
         found: usize,
         finite: bool,
     },
-    /// The foot-lock clean-up could not build its motion.
-    #[error("foot lock: {0}")]
+    /// The clean-up (stand hold, foot lock) could not build its motion.
+    #[error("clean-up: {0}")]
     FootLock(#[source] crate::Error),
     /// The progress callback asked to stop.
     #[error("cancelled")]
@@ -70,7 +73,8 @@ pub type Preview<'a> = &'a dyn Fn(Synthesis);
 /// Options of a whole-take synthesis.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SynthOptions {
-    /// Run the foot-lock clean-up (the raw output is kept as well).
+    /// Run the clean-up, the stand hold then the foot lock (the raw output
+    /// is kept as well).
     pub foot_lock: bool,
 }
 
@@ -85,7 +89,8 @@ impl Default for SynthOptions {
 pub struct Synthesis {
     /// Straight from the networks.
     pub raw: Motion,
-    /// After the foot-lock clean-up (equal to `raw` when it is off).
+    /// After the clean-up, stand hold and foot lock (equal to `raw` when it
+    /// is off).
     pub cleaned: Motion,
     /// The per-frame network inputs that were used.
     pub inputs: Vec<InputFrame>,
