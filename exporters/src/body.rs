@@ -1,13 +1,20 @@
-//! A body mesh generated from a skeleton: a tapered capsule around every
-//! bone, skinned with smooth weights near the joints, so that a viewer such
-//! as Blender shows a character rather than bare bones. The same mesh is
-//! used by the glTF export and (later) by the renderer.
+//! The built-in body, generated from a skeleton: a mannequin that reads as a
+//! person at a glance when the skeleton is a humanoid (its bones found by
+//! name, [`BoneMap::guess`]): a pelvis, an abdomen and a chest of
+//! elliptical sections, a neck, a head with a visor and a nose on the
+//! skeleton's forward side, tapered upper arms and forearms, mitten hands
+//! with a thumb, thighs, calves, feet with a flat sole and separate toes.
+//! Any other skeleton gets a tapered tube around every bone. Every part is a
+//! closed, outward-wound shell, skinned with smooth weights near the
+//! joints. The same mesh is used by the glTF export and the renderer
+//! ([`crate::render`]), which also draws a character's own meshes in this
+//! form (see [`crate::character::read_meshes`]). Deterministic.
 
+use fingerwalk_core::retarget::{BoneMap, Humanoid};
 use fingerwalk_core::{Skeleton, Vec3};
-use glam::Quat;
 
 /// A triangle mesh in the bind pose, with up to four joint influences per
-/// vertex (weights sum to 1).
+/// vertex (weights sum to 1) and a colour per vertex (linear RGB).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct BodyMesh {
     pub positions: Vec<Vec3>,
@@ -15,47 +22,96 @@ pub struct BodyMesh {
     pub joints: Vec<[u16; 4]>,
     pub weights: Vec<[f32; 4]>,
     pub indices: Vec<u32>,
+    pub colors: Vec<[f32; 3]>,
 }
 
-/// Sides of each capsule and rings along its length.
-const SIDES: usize = 10;
-const RINGS: usize = 6;
+/// The mannequin's colours (linear RGB): skin, shorts, shoes, visor.
+pub const BODY: [f32; 3] = [0.55, 0.58, 0.64];
+const SHORTS: [f32; 3] = [0.22, 0.26, 0.36];
+const SHOES: [f32; 3] = [0.26, 0.27, 0.30];
+/// The visor's colour: the face's side.
+pub const VISOR: [f32; 3] = [0.035, 0.04, 0.05];
 
-/// Builds the body for a skeleton whose joints have world transforms
-/// `bind_world` (the bind pose). Bones shorter than 1 cm get no capsule, nor
-/// does the "floor to hips" bone of a root that has a single child (a
-/// placeholder root such as the dataset's `joint_Root`).
-pub fn build(skeleton: &Skeleton, bind_world: &[Vec3]) -> BodyMesh {
-    let mut mesh = BodyMesh::default();
-    let placeholder_root = skeleton.children(0).count() == 1;
-    for (c, joint) in skeleton.joints().iter().enumerate() {
-        let Some(p) = joint.parent else { continue };
-        if p == 0 && placeholder_root {
-            continue;
+/// Rings of each rounded end (besides the pole).
+const CAP_RINGS: usize = 3;
+
+/// One closed part: a tube from `a` to `b` whose section is an ellipse
+/// (`rx` along `side`, `rz` across), its radii and a shift of its centre
+/// across (`dz`) interpolated between keys along the length, with rounded
+/// ends, skinned to `owner` and blending into `start` near `a` and `end`
+/// near `b`.
+struct Part {
+    a: Vec3,
+    b: Vec3,
+    side: Vec3,
+    /// `(s, rx, rz, dz)` with `s` from 0 at `a` to 1 at `b`, increasing.
+    keys: Vec<[f32; 4]>,
+    /// Length of each rounded end, as a fraction of its smaller radius.
+    caps: [f32; 2],
+    owner: usize,
+    start: Option<(usize, f32)>,
+    end: Option<(usize, f32)>,
+    sides: usize,
+    rings: usize,
+    color: [f32; 3],
+}
+
+impl Part {
+    fn new(a: Vec3, b: Vec3, side: Vec3, owner: usize, keys: &[[f32; 4]]) -> Self {
+        Self {
+            a,
+            b,
+            side,
+            keys: keys.to_vec(),
+            caps: [0.7, 0.7],
+            owner,
+            start: None,
+            end: None,
+            sides: 12,
+            rings: 6,
+            color: BODY,
         }
-        let grand = skeleton
-            .parent(p)
-            .filter(|&g| !(g == 0 && placeholder_root));
-        add_bone(&mut mesh, bind_world[p], bind_world[c], p, Some(c), grand);
     }
-    for (j, joint) in skeleton.joints().iter().enumerate() {
-        if let Some(end) = joint.end_site {
-            let parent = skeleton
-                .parent(j)
-                .filter(|&g| !(g == 0 && placeholder_root));
-            // End-site offsets are in the joint's frame; in the bind pose
-            // (no rotation) that is the world frame.
-            add_bone(
-                &mut mesh,
-                bind_world[j],
-                bind_world[j] + end,
-                j,
-                None,
-                parent,
-            );
-        }
+
+    fn caps(mut self, a: f32, b: f32) -> Self {
+        self.caps = [a, b];
+        self
     }
-    mesh
+
+    fn start(mut self, joint: Option<usize>, blend: f32) -> Self {
+        self.start = joint.map(|j| (j, blend));
+        self
+    }
+
+    fn end(mut self, joint: Option<usize>, blend: f32) -> Self {
+        self.end = joint.map(|j| (j, blend));
+        self
+    }
+
+    fn small(mut self) -> Self {
+        self.sides = 8;
+        self.rings = 3;
+        self
+    }
+
+    fn color(mut self, c: [f32; 3]) -> Self {
+        self.color = c;
+        self
+    }
+
+    /// `(rx, rz, dz)` at `s`.
+    fn at(&self, s: f32) -> (f32, f32, f32) {
+        let k = &self.keys;
+        let i = k.iter().rposition(|q| q[0] <= s).unwrap_or(0);
+        let (p, q) = (k[i], k[(i + 1).min(k.len() - 1)]);
+        let t = if q[0] > p[0] {
+            smoothstep(p[0], q[0], s)
+        } else {
+            0.0
+        };
+        let l = |c: usize| p[c] + (q[c] - p[c]) * t;
+        (l(1), l(2), l(3))
+    }
 }
 
 fn smoothstep(e0: f32, e1: f32, x: f32) -> f32 {
@@ -63,88 +119,572 @@ fn smoothstep(e0: f32, e1: f32, x: f32) -> f32 {
     t * t * (3.0 - 2.0 * t)
 }
 
-/// One capsule from `a` (joint `owner`) to `b` (joint `tip`, if a joint),
-/// blending towards `tip` near `b` and towards `before` near `a`.
-fn add_bone(
-    mesh: &mut BodyMesh,
-    a: Vec3,
-    b: Vec3,
-    owner: usize,
-    tip: Option<usize>,
-    before: Option<usize>,
-) {
-    let axis = b - a;
+/// A unit vector perpendicular to `d`, as close to `hint` as possible.
+fn perpendicular(d: Vec3, hint: Vec3) -> Vec3 {
+    let x = hint - d * hint.dot(d);
+    if x.length_squared() > 1e-8 {
+        return x.normalize();
+    }
+    d.any_orthonormal_vector()
+}
+
+/// Appends one part (a closed shell) to the mesh.
+fn add_part(mesh: &mut BodyMesh, part: &Part) {
+    let axis = part.b - part.a;
     let len = axis.length();
-    if len < 0.01 {
+    if !(len > 1e-4) || !len.is_finite() {
         return;
     }
-    let dir = axis / len;
-    let radius = (len * 0.2).clamp(0.025, 0.065);
-    let rot = Quat::from_rotation_arc(Vec3::Y, dir);
+    let d = axis / len;
+    let x = perpendicular(d, part.side);
+    // (x, z, d) right-handed: rings turn anticlockwise about d.
+    let z = d.cross(x);
+    let (rx0, rz0, _) = part.at(0.0);
+    let (rx1, rz1, _) = part.at(1.0);
+    let cap_a = part.caps[0] * rx0.min(rz0);
+    let cap_b = part.caps[1] * rx1.min(rz1);
+    // Rings: (distance along the axis from a, radius scale, s).
+    let mut rings: Vec<(f32, f32, f32)> = Vec::new();
+    for i in 1..CAP_RINGS {
+        let th = std::f32::consts::FRAC_PI_2 * i as f32 / CAP_RINGS as f32;
+        rings.push((-cap_a * th.cos(), th.sin(), 0.0));
+    }
+    for i in 0..=part.rings {
+        let s = i as f32 / part.rings as f32;
+        rings.push((s * len, 1.0, s));
+    }
+    for i in (1..CAP_RINGS).rev() {
+        let th = std::f32::consts::FRAC_PI_2 * i as f32 / CAP_RINGS as f32;
+        rings.push((len + cap_b * th.cos(), th.sin(), 1.0));
+    }
     let base = mesh.positions.len() as u32;
-    let mut push = |p: Vec3, n: Vec3, s: f32| {
-        let w_tip = if tip.is_some() {
-            0.5 * smoothstep(0.6, 1.0, s)
-        } else {
-            0.0
-        };
-        let w_before = if before.is_some() {
-            0.5 * (1.0 - smoothstep(0.0, 0.4, s))
-        } else {
-            0.0
-        };
-        let w_owner = 1.0 - w_tip - w_before;
-        let mut joints = [owner as u16, 0, 0, 0];
-        let mut weights = [w_owner, 0.0, 0.0, 0.0];
-        let mut k = 1;
-        if let (Some(t), true) = (tip, w_tip > 0.0) {
-            joints[k] = t as u16;
-            weights[k] = w_tip;
-            k += 1;
+    let n = part.sides;
+    let weights = |u: f32| {
+        let s = (u / len).clamp(0.0, 1.0);
+        let mut js: [(usize, f32); 3] = [(part.owner, 1.0), (0, 0.0), (0, 0.0)];
+        if let Some((j, blend)) = part.end {
+            js[1] = (j, 0.5 * smoothstep(1.0 - blend, 1.0, s));
         }
-        if let (Some(g), true) = (before, w_before > 0.0) {
-            joints[k] = g as u16;
-            weights[k] = w_before;
+        if let Some((j, blend)) = part.start {
+            js[2] = (j, 0.5 * (1.0 - smoothstep(0.0, blend, s)));
         }
-        mesh.positions.push(p);
-        mesh.normals.push(n.normalize());
-        mesh.joints.push(joints);
-        mesh.weights.push(weights);
+        js[0].1 = 1.0 - js[1].1 - js[2].1;
+        let mut joints = [0u16; 4];
+        let mut w = [0.0f32; 4];
+        let mut k = 0;
+        for (j, wj) in js {
+            if wj <= 0.0 {
+                continue;
+            }
+            // The same joint twice: one influence.
+            if let Some(m) = (0..k).find(|&m| joints[m] as usize == j) {
+                w[m] += wj;
+            } else {
+                joints[k] = j as u16;
+                w[k] = wj;
+                k += 1;
+            }
+        }
+        (joints, w)
     };
-    // Rings: the radius tapers slightly towards the tip and rounds off at
-    // both ends so neighbouring capsules overlap smoothly at the joints.
-    for r in 0..RINGS {
-        let s = r as f32 / (RINGS - 1) as f32;
-        let taper = 1.0 - 0.25 * s;
-        let round = (1.0 - (2.0 * s - 1.0).powi(4)).max(0.0).sqrt().max(0.35);
-        let rad = radius * taper * round;
-        for k in 0..SIDES {
-            let ang = k as f32 / SIDES as f32 * std::f32::consts::TAU;
-            let radial = rot * Vec3::new(ang.cos(), 0.0, ang.sin());
-            push(a + axis * s + radial * rad, radial, s);
+    let mut push = |p: Vec3, u: f32| {
+        let (j, w) = weights(u);
+        mesh.positions.push(p);
+        mesh.normals.push(Vec3::ZERO);
+        mesh.joints.push(j);
+        mesh.weights.push(w);
+        mesh.colors.push(part.color);
+    };
+    let centre = |u: f32, s: f32| {
+        let (_, _, dz) = part.at(s);
+        part.a + d * u + z * dz
+    };
+    for &(u, scale, s) in &rings {
+        let (rx, rz, _) = part.at(s);
+        let c = centre(u, s);
+        for k in 0..n {
+            let ang = k as f32 / n as f32 * std::f32::consts::TAU;
+            push(
+                c + x * (ang.cos() * rx * scale) + z * (ang.sin() * rz * scale),
+                u,
+            );
         }
     }
-    // Cap points beyond each end.
-    push(a - dir * radius * 0.4, -dir, 0.0);
-    push(b + dir * radius * 0.3, dir, 1.0);
-    let ring = |r: usize, k: usize| base + (r * SIDES + k % SIDES) as u32;
-    for r in 0..RINGS - 1 {
-        for k in 0..SIDES {
+    push(centre(-cap_a, 0.0), -cap_a);
+    push(centre(len + cap_b, 1.0), len + cap_b);
+    let nr = rings.len();
+    let ring = |r: usize, k: usize| base + (r * n + k % n) as u32;
+    let first_index = mesh.indices.len();
+    for r in 0..nr - 1 {
+        for k in 0..n {
             let (i0, i1, i2, i3) = (
                 ring(r, k),
                 ring(r, k + 1),
                 ring(r + 1, k),
                 ring(r + 1, k + 1),
             );
-            mesh.indices.extend_from_slice(&[i0, i2, i1, i1, i2, i3]);
+            mesh.indices.extend_from_slice(&[i0, i1, i2, i1, i3, i2]);
         }
     }
-    let cap_a = base + (RINGS * SIDES) as u32;
-    let cap_b = cap_a + 1;
-    for k in 0..SIDES {
+    let pole_a = base + (nr * n) as u32;
+    let pole_b = pole_a + 1;
+    for k in 0..n {
         mesh.indices
-            .extend_from_slice(&[cap_a, ring(0, k), ring(0, k + 1)]);
+            .extend_from_slice(&[pole_a, ring(0, k + 1), ring(0, k)]);
         mesh.indices
-            .extend_from_slice(&[cap_b, ring(RINGS - 1, k + 1), ring(RINGS - 1, k)]);
+            .extend_from_slice(&[pole_b, ring(nr - 1, k), ring(nr - 1, k + 1)]);
+    }
+    // Smooth normals of this shell: area-weighted face normals.
+    for t in mesh.indices[first_index..].chunks_exact(3) {
+        let p = [0, 1, 2].map(|i| mesh.positions[t[i] as usize]);
+        let f = (p[1] - p[0]).cross(p[2] - p[0]);
+        for &i in t {
+            mesh.normals[i as usize] += f;
+        }
+    }
+    for nrm in &mut mesh.normals[base as usize..] {
+        *nrm = nrm.normalize_or(d);
     }
 }
+
+/// The skeleton's forward direction in the bind pose (horizontal, unit):
+/// from its right to its left upper leg (or shoulder), turned a quarter
+/// about +Y, so that a rig whose left is +X faces +Z. None when its legs
+/// are not found by name.
+pub fn forward(skeleton: &Skeleton, bind_world: &[Vec3]) -> Option<Vec3> {
+    let (_, map) = BoneMap::guess(skeleton);
+    forward_of(&map, bind_world)
+}
+
+fn forward_of(map: &BoneMap, p: &[Vec3]) -> Option<Vec3> {
+    let pairs = [
+        (Humanoid::LeftUpperLeg, Humanoid::RightUpperLeg),
+        (Humanoid::LeftUpperArm, Humanoid::RightUpperArm),
+    ];
+    pairs.into_iter().find_map(|(l, r)| {
+        let lat = p[map.get(l)?] - p[map.get(r)?];
+        let lat = Vec3::new(lat.x, 0.0, lat.z);
+        (lat.length() > 1e-3).then(|| lat.normalize().cross(Vec3::Y).normalize())
+    })
+}
+
+/// Builds the body for a skeleton whose joints have world positions
+/// `bind_world` in the bind pose (rest offsets, no rotation): the
+/// mannequin for a humanoid, otherwise a tube around every bone.
+pub fn build(skeleton: &Skeleton, bind_world: &[Vec3]) -> BodyMesh {
+    let (_, map) = BoneMap::guess(skeleton);
+    build_mapped(skeleton, bind_world, &map)
+}
+
+/// [`build`] with the humanoid bones given (a character's map).
+pub fn build_mapped(skeleton: &Skeleton, bind_world: &[Vec3], map: &BoneMap) -> BodyMesh {
+    let mut mesh = BodyMesh::default();
+    let map = map.clone();
+    if map.missing_required().is_empty()
+        && map.iter().all(|(_, j)| j < skeleton.len())
+        && let Some(fwd) = forward_of(&map, bind_world)
+    {
+        mannequin(&mut mesh, skeleton, &map, bind_world, fwd);
+    } else {
+        bone_tubes(&mut mesh, skeleton, bind_world);
+    }
+    mesh
+}
+
+/// The tip of a joint's own bone: its first child (or End Site) at least
+/// 1 cm away.
+fn tip_of(skeleton: &Skeleton, p: &[Vec3], j: usize) -> Option<Vec3> {
+    skeleton
+        .children(j)
+        .map(|c| p[c])
+        .chain(skeleton.joint(j).end_site.map(|e| p[j] + e))
+        .find(|t| (*t - p[j]).length() > 0.01)
+}
+
+fn mannequin(mesh: &mut BodyMesh, sk: &Skeleton, map: &BoneMap, p: &[Vec3], fwd: Vec3) {
+    use Humanoid as H;
+    let j = |b: H| map.get(b);
+    // Required bones are mapped (checked by the caller).
+    let r = |b: H| map.get(b).unwrap_or(0);
+    let at = |b: H| p[r(b)];
+    let up = Vec3::Y;
+    let lat = up.cross(fwd);
+    // Sizes scale with the legs (0.83 m from hip joint to ankle for the
+    // proportions below).
+    let leg = |u: H, l: H, f: H| (at(l) - at(u)).length() + (at(f) - at(l)).length();
+    let legs = 0.5
+        * (leg(H::LeftUpperLeg, H::LeftLowerLeg, H::LeftFoot)
+            + leg(H::RightUpperLeg, H::RightLowerLeg, H::RightFoot));
+    let k = (legs / 0.83).clamp(0.05, 20.0);
+    let hips = r(H::Hips);
+    let spine = r(H::Spine);
+    let chest = j(H::Chest).unwrap_or(spine);
+    let neck = j(H::Neck);
+    let head = r(H::Head);
+    let legs_mid = (at(H::LeftUpperLeg) + at(H::RightUpperLeg)) * 0.5;
+    let hip_half = 0.5 * (at(H::LeftUpperLeg) - at(H::RightUpperLeg)).length();
+    let shoulders = 0.5 * (at(H::LeftUpperArm) - at(H::RightUpperArm)).length();
+    let neck_pos = neck.map_or_else(|| at(H::Head) - up * 0.06 * k, |n| p[n]);
+    let chest_pos = p[chest];
+
+    // Pelvis: crotch to waist, widest at the hip joints.
+    let pelvis_low = legs_mid - up * 0.07 * k;
+    let waist = at(H::Hips).max(legs_mid) + up * 0.08 * k;
+    let hw = hip_half + 0.06 * k;
+    add_part(
+        mesh,
+        &Part::new(
+            pelvis_low,
+            waist,
+            lat,
+            hips,
+            &[
+                [0.0, hw * 0.72, 0.085 * k, 0.0],
+                [0.45, hw, 0.105 * k, 0.0],
+                [1.0, 0.135 * k, 0.095 * k, 0.0],
+            ],
+        )
+        .caps(0.55, 0.3)
+        .end(Some(spine), 0.3)
+        .color(SHORTS),
+    );
+    // Abdomen: waist to the chest joint.
+    let belly_top = if chest == spine {
+        p[spine] + (neck_pos - p[spine]) * 0.4
+    } else {
+        chest_pos
+    };
+    add_part(
+        mesh,
+        &Part::new(
+            waist - up * 0.04 * k,
+            belly_top,
+            lat,
+            spine,
+            &[
+                [0.0, 0.13 * k, 0.092 * k, 0.0],
+                [1.0, 0.14 * k, 0.10 * k, 0.0],
+            ],
+        )
+        .caps(0.3, 0.3)
+        .start(Some(hips), 0.4)
+        .end(Some(chest), 0.4),
+    );
+    // Chest: widest just below the shoulders, rounded into the neck.
+    let sw = (shoulders * 0.78).max(0.12 * k);
+    add_part(
+        mesh,
+        &Part::new(
+            belly_top - up * 0.02 * k,
+            neck_pos,
+            lat,
+            chest,
+            &[
+                [0.0, 0.14 * k, 0.10 * k, 0.0],
+                [0.6, sw, 0.118 * k, 0.0],
+                [1.0, sw * 0.85, 0.10 * k, 0.0],
+            ],
+        )
+        .caps(0.2, 0.45)
+        .start(Some(spine), 0.3)
+        .end(neck, 0.2),
+    );
+    // Neck.
+    let head_pos = at(H::Head);
+    add_part(
+        mesh,
+        &Part::new(
+            neck_pos - up * 0.02 * k,
+            head_pos + up * 0.04 * k,
+            lat,
+            neck.unwrap_or(head),
+            &[
+                [0.0, 0.05 * k, 0.05 * k, 0.0],
+                [1.0, 0.042 * k, 0.045 * k, 0.0],
+            ],
+        )
+        .caps(0.3, 0.3)
+        .start(Some(chest), 0.3)
+        .end(Some(head), 0.4)
+        .small(),
+    );
+    // Head: an egg from chin to crown, a little ahead of the neck.
+    let c = head_pos + up * 0.085 * k + fwd * 0.012 * k;
+    add_part(
+        mesh,
+        &Part::new(
+            c - up * 0.075 * k,
+            c + up * 0.085 * k,
+            lat,
+            head,
+            &[
+                [0.0, 0.058 * k, 0.07 * k, 0.0],
+                [0.45, 0.078 * k, 0.095 * k, 0.0],
+                [1.0, 0.072 * k, 0.088 * k, 0.0],
+            ],
+        )
+        .caps(0.7, 0.95),
+    );
+    // The face: a visor wrapped round the eyes and a nose, on the forward
+    // side.
+    let eyes = c + up * 0.02 * k;
+    let mid = eyes + fwd * 0.084 * k;
+    for s in [-1.0f32, 1.0] {
+        let end = eyes + lat * (s * 0.06 * k) + fwd * 0.06 * k;
+        add_part(
+            mesh,
+            &Part::new(
+                mid,
+                end,
+                up,
+                head,
+                &[
+                    [0.0, 0.022 * k, 0.017 * k, 0.0],
+                    [1.0, 0.02 * k, 0.015 * k, 0.0],
+                ],
+            )
+            .caps(0.9, 0.9)
+            .small()
+            .color(VISOR),
+        );
+    }
+    let nose = c - up * 0.018 * k + fwd * 0.075 * k;
+    add_part(
+        mesh,
+        &Part::new(
+            nose,
+            nose + fwd * 0.045 * k - up * 0.012 * k,
+            lat,
+            head,
+            &[
+                [0.0, 0.016 * k, 0.018 * k, 0.0],
+                [1.0, 0.009 * k, 0.008 * k, 0.0],
+            ],
+        )
+        .caps(0.3, 0.9)
+        .small(),
+    );
+
+    for side in [0usize, 1] {
+        let pick = |l: H, rt: H| if side == 0 { l } else { rt };
+        let upper_arm = r(pick(H::LeftUpperArm, H::RightUpperArm));
+        let lower_arm = r(pick(H::LeftLowerArm, H::RightLowerArm));
+        let hand = r(pick(H::LeftHand, H::RightHand));
+        let shoulder = j(pick(H::LeftShoulder, H::RightShoulder));
+        let arm_parent = shoulder.unwrap_or(chest);
+        add_part(
+            mesh,
+            &Part::new(
+                p[upper_arm],
+                p[lower_arm],
+                fwd,
+                upper_arm,
+                &[
+                    [0.0, 0.052 * k, 0.052 * k, 0.0],
+                    [0.3, 0.047 * k, 0.047 * k, 0.0],
+                    [1.0, 0.036 * k, 0.036 * k, 0.0],
+                ],
+            )
+            .caps(0.9, 0.6)
+            .start(Some(arm_parent), 0.2)
+            .end(Some(lower_arm), 0.3),
+        );
+        add_part(
+            mesh,
+            &Part::new(
+                p[lower_arm],
+                p[hand],
+                fwd,
+                lower_arm,
+                &[
+                    [0.0, 0.037 * k, 0.037 * k, 0.0],
+                    [0.3, 0.041 * k, 0.039 * k, 0.0],
+                    [1.0, 0.028 * k, 0.024 * k, 0.0],
+                ],
+            )
+            .caps(0.6, 0.6)
+            .start(Some(upper_arm), 0.25)
+            .end(Some(hand), 0.25),
+        );
+        // Hand: a mitten along the hand's own bone (or the forearm's),
+        // as wide as the palm towards the front, with a thumb.
+        let forearm = (p[hand] - p[lower_arm]).normalize_or(-up);
+        let dir = tip_of(sk, p, hand)
+            .map(|t| (t - p[hand]).normalize())
+            .filter(|d| d.dot(forearm) > 0.0)
+            .unwrap_or(forearm);
+        let width = perpendicular(dir, fwd);
+        add_part(
+            mesh,
+            &Part::new(
+                p[hand] - dir * 0.01 * k,
+                p[hand] + dir * 0.15 * k,
+                width,
+                hand,
+                &[
+                    [0.0, 0.036 * k, 0.022 * k, 0.0],
+                    [0.45, 0.046 * k, 0.024 * k, 0.0],
+                    [1.0, 0.038 * k, 0.016 * k, 0.0],
+                ],
+            )
+            .caps(0.5, 0.9)
+            .start(Some(lower_arm), 0.1),
+        );
+        let thumb = p[hand] + dir * 0.03 * k + width * 0.035 * k;
+        add_part(
+            mesh,
+            &Part::new(
+                thumb,
+                thumb + dir * 0.055 * k + width * 0.028 * k,
+                dir,
+                hand,
+                &[
+                    [0.0, 0.015 * k, 0.015 * k, 0.0],
+                    [1.0, 0.011 * k, 0.011 * k, 0.0],
+                ],
+            )
+            .caps(0.5, 0.9)
+            .small(),
+        );
+
+        let upper_leg = r(pick(H::LeftUpperLeg, H::RightUpperLeg));
+        let lower_leg = r(pick(H::LeftLowerLeg, H::RightLowerLeg));
+        let foot = r(pick(H::LeftFoot, H::RightFoot));
+        let toes = j(pick(H::LeftToes, H::RightToes));
+        add_part(
+            mesh,
+            &Part::new(
+                p[upper_leg],
+                p[lower_leg],
+                lat,
+                upper_leg,
+                &[
+                    [0.0, 0.086 * k, 0.086 * k, 0.0],
+                    [0.3, 0.08 * k, 0.08 * k, 0.0],
+                    [1.0, 0.052 * k, 0.054 * k, 0.0],
+                ],
+            )
+            .caps(0.6, 0.6)
+            .start(Some(hips), 0.2)
+            .end(Some(lower_leg), 0.25),
+        );
+        add_part(
+            mesh,
+            &Part::new(
+                p[lower_leg],
+                p[foot],
+                lat,
+                lower_leg,
+                &[
+                    [0.0, 0.052 * k, 0.054 * k, 0.0],
+                    [0.25, 0.054 * k, 0.06 * k, 0.0],
+                    [1.0, 0.034 * k, 0.036 * k, 0.0],
+                ],
+            )
+            .caps(0.6, 0.6)
+            .start(Some(upper_leg), 0.25)
+            .end(Some(foot), 0.2),
+        );
+        // Foot: heel to the toe joint with a flat sole; the toes beyond.
+        let ankle = p[foot];
+        let toe_joint = toes.map(|t| p[t]).filter(|t| (*t - ankle).length() > 0.02);
+        let toe_at = toe_joint.unwrap_or(ankle + fwd * 0.13 * k - up * (ankle.y * 0.8));
+        let along = Vec3::new(toe_at.x - ankle.x, 0.0, toe_at.z - ankle.z);
+        let foot_fwd = if along.length() > 0.01 {
+            along.normalize()
+        } else {
+            fwd
+        };
+        let sole = (toe_at.y - 0.02 * k).max(0.0).min(ankle.y - 0.03 * k);
+        let toe_len = toes
+            .and_then(|t| tip_of(sk, p, t))
+            .zip(toes)
+            .map_or(0.06 * k, |(tip, t)| (tip - p[t]).length())
+            .clamp(0.03 * k, 0.09 * k);
+        let heel = Vec3::new(ankle.x, sole + 0.03 * k, ankle.z) - foot_fwd * 0.05 * k;
+        let ball = Vec3::new(toe_at.x, sole + 0.03 * k, toe_at.z);
+        add_part(
+            mesh,
+            &Part::new(
+                heel,
+                ball,
+                lat,
+                foot,
+                &[
+                    [0.0, 0.032 * k, 0.03 * k, 0.0],
+                    [0.35, 0.04 * k, 0.05 * k, 0.02 * k],
+                    [1.0, 0.045 * k, 0.025 * k, -0.005 * k],
+                ],
+            )
+            .caps(0.8, 0.3)
+            .start(Some(lower_leg), 0.1)
+            .end(toes, 0.2)
+            .color(SHOES),
+        );
+        let toe_base = Vec3::new(toe_at.x, sole + 0.02 * k, toe_at.z);
+        add_part(
+            mesh,
+            &Part::new(
+                toe_base,
+                toe_base + foot_fwd * toe_len,
+                lat,
+                toes.unwrap_or(foot),
+                &[
+                    [0.0, 0.043 * k, 0.02 * k, 0.0],
+                    [1.0, 0.036 * k, 0.016 * k, -0.004 * k],
+                ],
+            )
+            .caps(0.3, 0.9)
+            .start(Some(foot), 0.3)
+            .small()
+            .color(SHOES),
+        );
+    }
+}
+
+/// A skeleton that is not a humanoid: a tapered tube around every bone
+/// (none for bones shorter than 1 cm, nor for the "floor to hips" bone of a
+/// root with a single child, a placeholder root such as `joint_Root`).
+fn bone_tubes(mesh: &mut BodyMesh, skeleton: &Skeleton, p: &[Vec3]) {
+    let placeholder_root = skeleton.children(0).count() == 1;
+    let real = |j: usize| !(j == 0 && placeholder_root);
+    let tube = |mesh: &mut BodyMesh, a: Vec3, b: Vec3, owner, tip, before| {
+        let len = (b - a).length();
+        let radius = (len * 0.2).clamp(0.025, 0.065);
+        add_part(
+            mesh,
+            &Part::new(
+                a,
+                b,
+                Vec3::X,
+                owner,
+                &[
+                    [0.0, radius, radius, 0.0],
+                    [1.0, radius * 0.75, radius * 0.75, 0.0],
+                ],
+            )
+            .start(before, 0.4)
+            .end(tip, 0.4)
+            .small(),
+        );
+    };
+    for (c, joint) in skeleton.joints().iter().enumerate() {
+        let Some(parent) = joint.parent else { continue };
+        if !real(parent) || (p[c] - p[parent]).length() < 0.01 {
+            continue;
+        }
+        let grand = skeleton.parent(parent).filter(|&g| real(g));
+        tube(mesh, p[parent], p[c], parent, Some(c), grand);
+    }
+    for (j, joint) in skeleton.joints().iter().enumerate() {
+        if let Some(end) = joint.end_site
+            && end.length() >= 0.01
+        {
+            let parent = skeleton.parent(j).filter(|&g| real(g));
+            tube(mesh, p[j], p[j] + end, j, None, parent);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;

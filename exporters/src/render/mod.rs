@@ -104,12 +104,98 @@ pub struct Footprint {
     pub foot: usize,
 }
 
-/// What is drawn: the body mesh and its bind pose, the footprints and the
-/// root path of the whole take.
+/// A mesh and how its joint slots follow a skeleton: a vertex's joint
+/// index `k` is the bone `palette[k]`, whose skinning matrix is the
+/// world transform of skeleton joint `palette[k].joint` times
+/// `palette[k].joint_from_mesh`. The built-in body has one bone per joint
+/// (the inverse of its bind pose); a character's skin has its inverse bind
+/// matrices (and the scale of the nodes above its skeleton), and meshes
+/// fixed to a joint get a bone of their own.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SkinnedMesh {
+    pub mesh: BodyMesh,
+    pub palette: Vec<Bone>,
+}
+
+/// One skinning slot of a [`SkinnedMesh`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bone {
+    pub joint: usize,
+    pub joint_from_mesh: Mat4,
+}
+
+impl SkinnedMesh {
+    /// The built-in body of a skeleton ([`body::build`]) in its bind pose
+    /// (rest offsets, no rotation), one bone per joint.
+    pub fn builtin(sk: &fingerwalk_core::Skeleton) -> Self {
+        let bind = sk.rest_world();
+        let positions: Vec<Vec3> = bind.iter().map(|w| w.translation).collect();
+        Self {
+            mesh: body::build(sk, &positions),
+            palette: bind
+                .iter()
+                .enumerate()
+                .map(|(joint, w)| Bone {
+                    joint,
+                    joint_from_mesh: w.to_mat4().inverse(),
+                })
+                .collect(),
+        }
+    }
+
+    /// Whether every vertex's bones and every bone's joint exist on a
+    /// skeleton of `joints` joints.
+    pub fn fits(&self, joints: usize) -> bool {
+        let m = &self.mesh;
+        self.palette.iter().all(|b| b.joint < joints)
+            && m.joints
+                .iter()
+                .zip(&m.weights)
+                .all(|(j, w)| (0..4).all(|k| w[k] <= 0.0 || (j[k] as usize) < self.palette.len()))
+    }
+}
+
+/// A character's look on the frames: its meshes ([`SkinnedMesh`], see
+/// [`crate::character_mesh::read_meshes`]) and its humanoid bones (for the
+/// path, the facing arrow and the footprints).
+#[derive(Clone, Debug)]
+pub struct CharacterLook {
+    pub mesh: std::sync::Arc<SkinnedMesh>,
+    pub rig: Rig,
+}
+
+impl CharacterLook {
+    /// The look of `character` drawn with `mesh` (on its skeleton).
+    pub fn new(character: &fingerwalk_core::retarget::Character, mesh: SkinnedMesh) -> Self {
+        use fingerwalk_core::retarget::Humanoid as H;
+        let map = character.map();
+        // Required bones are always mapped (checked by `Character::new`).
+        let j = |b: H| map.get(b).unwrap_or(0);
+        let toes = |t: H, f: H| map.get(t).unwrap_or(j(f));
+        Self {
+            mesh: std::sync::Arc::new(mesh),
+            rig: Rig {
+                hips: j(H::Hips),
+                head: j(H::Head),
+                upper_legs: [j(H::LeftUpperLeg), j(H::RightUpperLeg)],
+                ankles: [j(H::LeftFoot), j(H::RightFoot)],
+                toes: [
+                    toes(H::LeftToes, H::LeftFoot),
+                    toes(H::RightToes, H::RightFoot),
+                ],
+                shoulders: [j(H::LeftUpperArm), j(H::RightUpperArm)],
+            },
+        }
+    }
+}
+
+/// What is drawn: the skinned mesh, the footprints and the root path of
+/// the whole take.
 #[derive(Clone, Debug)]
 pub struct Scene {
-    mesh: BodyMesh,
-    inverse_bind: Vec<Mat4>,
+    skinned: std::sync::Arc<SkinnedMesh>,
+    /// The joint under which the shadow lies.
+    hips: usize,
     pub footprints: Vec<Footprint>,
     /// Character origin (hips on the floor) of every frame.
     pub path: Vec<Vec3>,
@@ -118,22 +204,39 @@ pub struct Scene {
 }
 
 impl Scene {
-    /// The scene of a motion; footprints where `contacts` (per foot, per
-    /// frame) say a foot is down, or where the contact detector finds them
-    /// when `contacts` is None.
+    /// The scene of a motion on the built-in body; footprints where
+    /// `contacts` (per foot, per frame) say a foot is down, or where the
+    /// contact detector finds them when `contacts` is None.
     pub fn new(motion: &Motion, contacts: Option<&[Vec<bool>; 2]>) -> Self {
         let sk = motion.skeleton();
+        let skinned = std::sync::Arc::new(SkinnedMesh::builtin(sk));
+        Self::with_mesh(motion, contacts, Rig::detect(sk).ok(), skinned)
+    }
+
+    /// The scene of a motion on a character's own meshes (`skinned`, on
+    /// the motion's skeleton; see [`crate::character::read_meshes`]);
+    /// `rig` names its hips, feet and shoulders for the path, the facing
+    /// arrow and the footprints (none without it).
+    pub fn with_mesh(
+        motion: &Motion,
+        contacts: Option<&[Vec<bool>; 2]>,
+        rig: Option<Rig>,
+        skinned: std::sync::Arc<SkinnedMesh>,
+    ) -> Self {
+        let sk = motion.skeleton();
         let nj = sk.len();
-        // The bind pose of the glTF export: rest offsets, no rotation.
-        let bind = sk.rest_world();
-        let positions: Vec<Vec3> = bind.iter().map(|w| w.translation).collect();
-        let mesh = body::build(sk, &positions);
-        let inverse_bind = bind.iter().map(|w| w.to_mat4().inverse()).collect();
-        let feats = features::compute(motion).ok();
         let mut footprints = Vec::new();
         let mut path = Vec::new();
         let mut facing = Vec::new();
-        if let (Some(f), Ok(rig)) = (&feats, Rig::detect(sk)) {
+        let hips = rig.as_ref().map_or(nj.min(2) - 1, |r| r.hips);
+        if let Some(rig) = rig.filter(|_| motion.frame_count() > 0) {
+            let f = features::compute_from_positions(
+                &motion.world_positions(),
+                nj,
+                motion.fps(),
+                &rig,
+                &features::ContactParams::default(),
+            );
             path = f.origin.clone();
             facing = f.yaw.clone();
             let detected = f.contacts.clone();
@@ -146,9 +249,15 @@ impl Scene {
                     motion.world_transforms(m, &mut world);
                     let heel_to_toe =
                         world[rig.toes[k]].translation - world[rig.ankles[k]].translation;
+                    // A rig without toes: the foot points where it faces.
+                    let yaw = if rig.toes[k] == rig.ankles[k] {
+                        f.yaw[m]
+                    } else {
+                        heel_to_toe.x.atan2(heel_to_toe.z)
+                    };
                     footprints.push(Footprint {
                         position: (a..b).map(|i| f.foot_world[k][i]).sum::<Vec3>() / (b - a) as f32,
-                        yaw: heel_to_toe.x.atan2(heel_to_toe.z),
+                        yaw,
                         foot: k,
                     });
                 }
@@ -157,17 +266,32 @@ impl Scene {
             let mut world = Vec::new();
             for fr in 0..motion.frame_count() {
                 motion.world_transforms(fr, &mut world);
-                let r = world.get(nj.min(1)).map_or(Vec3::ZERO, |w| w.translation);
+                let r = world.get(hips).map_or(Vec3::ZERO, |w| w.translation);
                 path.push(Vec3::new(r.x, 0.0, r.z));
             }
         }
         Self {
-            mesh,
-            inverse_bind,
+            skinned,
+            hips,
             footprints,
             path,
             facing,
         }
+    }
+
+    /// The scene of a motion on a character (the motion on its skeleton,
+    /// as [`fingerwalk_core::retarget::retarget`] gives it).
+    pub fn on_character(
+        motion: &Motion,
+        contacts: Option<&[Vec<bool>; 2]>,
+        look: &CharacterLook,
+    ) -> Self {
+        Self::with_mesh(motion, contacts, Some(look.rig.clone()), look.mesh.clone())
+    }
+
+    /// The drawn mesh.
+    pub fn mesh(&self) -> &SkinnedMesh {
+        &self.skinned
     }
 }
 
@@ -183,7 +307,6 @@ fn srgb_to_linear(c: u8) -> f32 {
 const LEFT: [f32; 4] = [0.06, 0.45, 0.12, 1.0];
 const RIGHT: [f32; 4] = [0.62, 0.06, 0.05, 1.0];
 const PATH: [f32; 4] = [0.10, 0.22, 0.60, 1.0];
-const BODY: [f32; 3] = [0.55, 0.58, 0.64];
 
 /// Renders frame `frame` of `motion` as 8-bit RGBA (row-major, top row
 /// first): `(width, height, pixels)`.
@@ -252,43 +375,13 @@ fn draw(
         facing_arrow(target, &m, o, yaw);
     }
 
-    // The character: linear blend skinning of the body mesh.
+    // The character: linear blend skinning of its mesh.
     let mut world: Vec<Rigid> = Vec::new();
     motion.world_transforms(
         frame.min(motion.frame_count().saturating_sub(1)),
         &mut world,
     );
-    let skin: Vec<Mat4> = world
-        .iter()
-        .zip(&scene.inverse_bind)
-        .map(|(w, ib)| w.to_mat4() * *ib)
-        .collect();
-    let light = Vec3::new(0.4, 0.8, 0.45).normalize();
-    let fill = Vec3::new(-0.5, 0.3, -0.6).normalize();
-    let mesh = &scene.mesh;
-    let mut verts: Vec<(Vec3, [f32; 4])> = Vec::with_capacity(mesh.positions.len());
-    for i in 0..mesh.positions.len() {
-        let (mut p, mut n) = (Vec3::ZERO, Vec3::ZERO);
-        for k in 0..4 {
-            let wgt = mesh.weights[i][k];
-            if wgt > 0.0 {
-                let mk = &skin[mesh.joints[i][k] as usize];
-                p += mk.transform_point3(mesh.positions[i]) * wgt;
-                n += mk.transform_vector3(mesh.normals[i]) * wgt;
-            }
-        }
-        let n = n.normalize_or(Vec3::Y);
-        let shade = 0.28 + 0.62 * n.dot(light).max(0.0) + 0.18 * n.dot(fill).max(0.0);
-        verts.push((p, [BODY[0] * shade, BODY[1] * shade, BODY[2] * shade, 1.0]));
-    }
-    for t in mesh.indices.chunks_exact(3) {
-        let (a, b, c) = (
-            verts[t[0] as usize],
-            verts[t[1] as usize],
-            verts[t[2] as usize],
-        );
-        target.world_triangle(&m, [a.0, b.0, c.0], [a.1, b.1, c.1]);
-    }
+    draw_skinned(target, &m, &scene.skinned, &world);
 
     let look = match opts.background {
         Background::Solid(rgb) => {
@@ -312,10 +405,60 @@ fn draw(
             spacing: 1.0,
         },
     };
-    let hips = world
-        .get(1.min(world.len().saturating_sub(1)))
-        .map(|w| w.translation);
+    let hips = world.get(scene.hips).map(|w| w.translation);
     target.resolve(&cam, &look, hips)
+}
+
+/// Skins `skinned` to the joints' world transforms `world` and draws it
+/// (lit by a key and a fill light, each vertex its own colour). Bones on
+/// joints the skeleton lacks, and vertices whose weights are all zero,
+/// draw nothing rather than panic.
+fn draw_skinned(target: &mut Target, m: &Mat4, skinned: &SkinnedMesh, world: &[Rigid]) {
+    thread_local! {
+        static BUF: std::cell::RefCell<(Vec<Mat4>, Vec<(Vec3, [f32; 4])>)> =
+            const { std::cell::RefCell::new((Vec::new(), Vec::new())) };
+    }
+    BUF.with(|cell| {
+        let (skin, verts) = &mut *cell.borrow_mut();
+        skin.clear();
+        skin.extend(skinned.palette.iter().map(|b| {
+            world
+                .get(b.joint)
+                .map_or(Mat4::ZERO, |w| w.to_mat4() * b.joint_from_mesh)
+        }));
+        let light = Vec3::new(0.4, 0.8, 0.45).normalize();
+        let fill = Vec3::new(-0.5, 0.3, -0.6).normalize();
+        let mesh = &skinned.mesh;
+        verts.clear();
+        verts.reserve(mesh.positions.len());
+        for i in 0..mesh.positions.len() {
+            let (mut p, mut n) = (Vec3::ZERO, Vec3::ZERO);
+            let (js, ws) = (mesh.joints[i], mesh.weights[i]);
+            for k in 0..4 {
+                let wgt = ws[k];
+                if wgt > 0.0
+                    && let Some(mk) = skin.get(js[k] as usize)
+                {
+                    p += mk.transform_point3(mesh.positions[i]) * wgt;
+                    n += mk.transform_vector3(mesh.normals[i]) * wgt;
+                }
+            }
+            let n = n.normalize_or(Vec3::Y);
+            let shade = 0.28 + 0.62 * n.dot(light).max(0.0) + 0.18 * n.dot(fill).max(0.0);
+            let c = mesh.colors.get(i).copied().unwrap_or(body::BODY);
+            verts.push((p, [c[0] * shade, c[1] * shade, c[2] * shade, 1.0]));
+        }
+        for t in mesh.indices.chunks_exact(3) {
+            let (Some(a), Some(b), Some(c)) = (
+                verts.get(t[0] as usize),
+                verts.get(t[1] as usize),
+                verts.get(t[2] as usize),
+            ) else {
+                continue;
+            };
+            target.world_triangle(m, [a.0, b.0, c.0], [a.1, b.1, c.1]);
+        }
+    });
 }
 
 const ARROW: [f32; 4] = [0.85, 0.45, 0.05, 1.0];
