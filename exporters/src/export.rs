@@ -389,6 +389,18 @@ pub fn write_frames(
     options: &ExportOptions,
     progress: &(dyn Fn(Progress) + Sync),
 ) -> Result<Written> {
+    write_frames_on(take, None, dir, options, progress)
+}
+
+/// [`write_frames`] of a take on a character (`take`'s motions on its
+/// skeleton), drawn with its own meshes; None: the built-in body.
+pub fn write_frames_on(
+    take: &Take<'_>,
+    character: Option<&render::CharacterLook>,
+    dir: &Path,
+    options: &ExportOptions,
+    progress: &(dyn Fn(Progress) + Sync),
+) -> Result<Written> {
     options.render.check()?;
     let clip = prepare(take, options)?;
     let (first, last) = clip.written.unwrap_or((0, clip.motion.frame_count() - 1));
@@ -405,7 +417,10 @@ pub fn write_frames(
     })?;
     let _ = std::fs::remove_file(&probe);
     let motion = &clip.motion;
-    let scene = Scene::new(motion, clip.contacts.as_ref());
+    let scene = match character {
+        Some(look) => Scene::on_character(motion, clip.contacts.as_ref(), look),
+        None => Scene::new(motion, clip.contacts.as_ref()),
+    };
     let name = frame_file_stem(motion.name());
     let total = last - first + 1;
     let done = AtomicUsize::new(0);
@@ -419,7 +434,7 @@ pub fn write_frames(
             let f = first + i;
             let mut look = options.render;
             if let Some(orbit) = &options.orbit {
-                look.camera_override = Some(orbit.camera(&scene.path, f));
+                look.camera_override = Some(orbit.camera_scaled(&scene.path, f, scene.size));
             }
             let (w, h, px) = render::render_frame(&scene, motion, f, &look)?;
             let png = render::encode_png(w, h, &px)?;

@@ -48,6 +48,21 @@ pub(crate) fn check_glb_magic(bytes: &[u8]) -> std::result::Result<(), &'static 
 /// from [`read_file`] so the reader can be fuzzed and tested from memory.
 pub fn read_slice(bytes: &[u8], path: &Path) -> Result<Motion> {
     let (document, blob) = parse_document(bytes, path)?;
+    let buffers = load_buffers(&document, blob, path)?;
+    let name = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    from_document(&document, &buffers, &name).map_err(|m| bad(path, m))
+}
+
+/// Every buffer of a document: the GLB's BIN chunk (`blob`) or an external
+/// file beside `path`, each at least its `byteLength` long.
+pub(crate) fn load_buffers(
+    document: &gltf::Document,
+    blob: Option<Vec<u8>>,
+    path: &Path,
+) -> Result<Vec<Vec<u8>>> {
     let mut buffers = Vec::new();
     for buffer in document.buffers() {
         let data = match buffer.source() {
@@ -64,11 +79,7 @@ pub fn read_slice(bytes: &[u8], path: &Path) -> Result<Motion> {
         }
         buffers.push(data);
     }
-    let name = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    from_document(&document, &buffers, &name).map_err(|m| bad(path, m))
+    Ok(buffers)
 }
 
 /// The validated document of a `.glb` or `.gltf`'s bytes, and the GLB's
@@ -385,7 +396,7 @@ const MAX_SAMPLES: usize = 16 << 20;
 /// or hostile file): the element type the reader is asked for, at least one
 /// element, no sparse storage, a byte stride no smaller than an element, and
 /// every element inside its buffer view and the view inside its buffer.
-fn check_accessor(
+pub(crate) fn check_accessor(
     accessor: &gltf::Accessor,
     dims: gltf::accessor::Dimensions,
     types: &[gltf::accessor::DataType],

@@ -8,13 +8,15 @@
 //!   joint, a skin, the generated body mesh ([`body`]) and the animation;
 //!   [`gltf_reader`] reads an animation back (for `diff` and the tests);
 //! - [`character`]: the user's character (`.glb`, `.gltf`, `.bvh`) as a
-//!   rig to retarget onto ([`fingerwalk_core::retarget`]);
+//!   rig to retarget onto ([`fingerwalk_core::retarget`]); [`character_mesh`]
+//!   its meshes for the renderer;
 //! - [`render`]: the software renderer of the editor's viewport and of the
 //!   PNG frames (body, footprints, root path; preset and orbit cameras).
 
 pub mod body;
 pub mod character;
 pub mod character_glb;
+pub mod character_mesh;
 pub mod cycle;
 mod error;
 pub mod export;

@@ -156,3 +156,156 @@ fn bad_options_are_refused() {
         std::path::Path::new("out/walk_0001.png")
     );
 }
+
+/// A character made by the project's own glTF writer (the fixture's
+/// skeleton, skin and body mesh), read back as a character: its skinned
+/// mesh, through its inverse bind matrices, covers the same pixels as the
+/// built-in body at the same (retargeted) pose.
+#[test]
+fn a_characters_skinned_mesh_draws_where_the_builtin_body_does() {
+    use fingerwalk_core::retarget::{Character, RetargetOptions, retarget};
+    use fingerwalk_exporters::character::{CharacterOptions, read_character};
+    use fingerwalk_exporters::character_mesh::read_meshes;
+    use fingerwalk_exporters::render::CharacterLook;
+    let m = clip();
+    let dir = fingerwalk_tests::scratch_dir("skinned_mesh");
+    let glb = dir.join("fixture_character.glb");
+    fingerwalk_exporters::gltf_writer::write_glb_file(&m, &glb).unwrap();
+    let options = CharacterOptions::default();
+    let target = read_character(&glb, &options).unwrap();
+    let mesh = read_meshes(&glb, &options, &target).unwrap();
+    let builtin = render::SkinnedMesh::builtin(m.skeleton());
+    assert_eq!(mesh.mesh.positions.len(), builtin.mesh.positions.len());
+    assert_eq!(mesh.mesh.indices, builtin.mesh.indices);
+    assert!(mesh.fits(target.skeleton().len()));
+    let source = Character::detect("fixture", m.skeleton().clone()).unwrap();
+    let moved = retarget(&m, &source, &target, &RetargetOptions::default()).unwrap();
+    let look = CharacterLook::new(&target, mesh);
+    let opts = RenderOptions {
+        background: Background::Transparent,
+        show_path: false,
+        ..small(CameraPreset::ThreeQuarter)
+    };
+    let on_character = Scene::on_character(&moved, None, &look);
+    let reference = Scene::new(&m, None);
+    for frame in [0, 25, 47] {
+        let (w, h, a) = render::render_frame(&on_character, &moved, frame, &opts).unwrap();
+        let (_, _, b) = render::render_frame(&reference, &m, frame, &opts).unwrap();
+        let body = |px: &[u8]| px.chunks_exact(4).filter(|p| p[3] == 255).count();
+        assert!(body(&b) > 500, "frame {frame}: the body is not in view");
+        let off = a
+            .chunks_exact(4)
+            .zip(b.chunks_exact(4))
+            .filter(|(x, y)| x[3].abs_diff(y[3]) > 64)
+            .count();
+        assert!(
+            off * 500 <= (w * h) as usize,
+            "frame {frame}: {off} pixels differ in coverage"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The pixels of two images that differ by more than 8/255 in a channel.
+fn pixels_off(golden: &image::RgbaImage, px: &[u8]) -> usize {
+    golden
+        .as_raw()
+        .chunks_exact(4)
+        .zip(px.chunks_exact(4))
+        .filter(|(a, b)| a.iter().zip(b.iter()).any(|(x, y)| x.abs_diff(*y) > 8))
+        .count()
+}
+
+/// RobotExpressive (CC0; its rigid limbs fixed to its joints and its
+/// skinned hands) with the shipped map, walking the sample walk
+/// (synthesized with the built-in model): a mid-stride frame (the left
+/// foot planted, the right in the middle of its swing) against a golden
+/// image, the same tolerance as the fixture's frames. Skips without the
+/// dataset's character.
+#[test]
+fn robot_expressive_mid_stride_matches_its_golden_image() {
+    use fingerwalk_core::retarget::{Character, RetargetOptions, retarget};
+    use fingerwalk_core::synth::{self, Model, SynthRequest};
+    use fingerwalk_exporters::character::{CharacterOptions, read_character};
+    use fingerwalk_exporters::character_mesh::read_meshes;
+    use fingerwalk_exporters::render::CharacterLook;
+    let Some(robot) =
+        fingerwalk_tests::robot_expressive("robot_expressive_mid_stride_matches_its_golden_image")
+    else {
+        return;
+    };
+    let root = workspace_root();
+    let map = root.join("samples/robot_expressive.map.json");
+    let options = CharacterOptions {
+        map: Some(&map),
+        skin: Some(0),
+    };
+    let target = read_character(&robot, &options).unwrap();
+    let mesh = read_meshes(&robot, &options, &target).unwrap();
+    assert!(mesh.fits(target.skeleton().len()));
+    let session =
+        fingerwalk_core::session::Session::load(&root.join("samples/walk.fwalk.json")).unwrap();
+    let r = synth::synthesize(&Model::builtin().unwrap(), &SynthRequest::new(&session)).unwrap();
+    let contacts = r.contacts();
+    let source = Character::detect("model", r.cleaned.skeleton().clone()).unwrap();
+    let walk = retarget(
+        &r.cleaned,
+        &source,
+        &target,
+        &RetargetOptions {
+            foot_ik: true,
+            contacts: Some(contacts.clone()),
+        },
+    )
+    .unwrap();
+    // Mid-stride: the middle of the right foot's swing nearest the middle
+    // of the take, while the left foot is down.
+    let n = walk.frame_count();
+    let swings = fingerwalk_core::features::runs(&contacts[1], false);
+    let frame = swings
+        .iter()
+        .map(|&(a, b)| (a + b) / 2)
+        .filter(|&f| f > 0 && f + 1 < n && contacts[0][f])
+        .min_by_key(|&f| f.abs_diff(n / 2))
+        .expect("a right swing with the left foot down");
+    let look = CharacterLook::new(&target, mesh);
+    let scene = Scene::on_character(&walk, Some(&contacts), &look);
+    let opts = RenderOptions {
+        width: 480,
+        height: 360,
+        focal_mm: 50.0,
+        ..small(CameraPreset::Follow)
+    };
+    let start = std::time::Instant::now();
+    let (w, h, px) = render::render_frame(&scene, &walk, frame, &opts).unwrap();
+    eprintln!(
+        "RobotExpressive frame {} of {n}: {w}x{h} in {:.1} ms ({} triangles)",
+        frame + 1,
+        start.elapsed().as_secs_f64() * 1e3,
+        look.mesh.mesh.indices.len() / 3
+    );
+    // Its own colours (the orange "Main" material) fill the middle.
+    let orange = px
+        .chunks_exact(4)
+        .filter(|p| p[0] > 150 && p[1] > 60 && p[1] < 160 && p[2] < 80)
+        .count();
+    assert!(
+        orange > 500,
+        "only {orange} orange pixels: the robot's body is not drawn"
+    );
+    let path = root.join("tests/golden/render/robot_expressive_walk_mid_stride.png");
+    if std::env::var_os("UPDATE_GOLDEN").is_some() {
+        std::fs::write(&path, render::encode_png(w, h, &px).unwrap()).unwrap();
+        return;
+    }
+    let golden = image::open(&path)
+        .unwrap_or_else(|e| panic!("{}: {e} (run with UPDATE_GOLDEN=1)", path.display()))
+        .to_rgba8();
+    assert_eq!((golden.width(), golden.height()), (w, h));
+    let off = pixels_off(&golden, &px);
+    assert!(
+        off * 200 <= (w * h) as usize,
+        "{}: {off} pixels differ",
+        path.display()
+    );
+}

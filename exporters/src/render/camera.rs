@@ -82,7 +82,24 @@ pub fn project_with(m: &Mat4, p: Vec3, width: u32, height: u32) -> Option<(f32, 
 /// Places a preset camera for frame `frame` of a take whose character
 /// origins (hips on the floor) are `path`.
 pub fn place(preset: CameraPreset, path: &[Vec3], frame: usize, focal_mm: f32) -> Camera {
-    let hip_height = 0.9;
+    place_scaled(preset, path, frame, focal_mm, 1.0)
+}
+
+/// [`place`] for a character `size` times the built-in body's height
+/// (heights and distances scale with it).
+pub fn place_scaled(
+    preset: CameraPreset,
+    path: &[Vec3],
+    frame: usize,
+    focal_mm: f32,
+    size: f32,
+) -> Camera {
+    let size = if size.is_finite() && size > 0.0 {
+        size
+    } else {
+        1.0
+    };
+    let hip_height = 0.9 * size;
     let at = path.get(frame).copied().unwrap_or(Vec3::ZERO);
     // Fixed views frame the whole take: its centre and extent, and its main
     // direction of travel.
@@ -107,25 +124,25 @@ pub fn place(preset: CameraPreset, path: &[Vec3], frame: usize, focal_mm: f32) -
     let extent = (max - min).length();
     // Distance that fits the extent plus a body in the horizontal field.
     let half_w = 18.0 / focal_mm.max(1.0);
-    let fit = ((extent * 0.5 + 1.5) / half_w).max(3.5);
+    let fit = ((extent * 0.5 + 1.5 * size) / half_w).max(3.5 * size);
     let target = Vec3::new(centre.x, hip_height, centre.z);
     match preset {
         CameraPreset::Follow => {
             let dir = Vec3::new(1.0, 0.35, -1.0).normalize();
             let t = Vec3::new(at.x, hip_height, at.z);
             Camera {
-                eye: t + dir * (4.0 * focal_mm / 35.0),
+                eye: t + dir * (4.0 * size * focal_mm / 35.0),
                 target: t,
                 focal_mm,
             }
         }
         CameraPreset::Side => Camera {
-            eye: target + side * fit + Vec3::Y * 0.3,
+            eye: target + side * fit + Vec3::Y * (0.3 * size),
             target,
             focal_mm,
         },
         CameraPreset::Front => Camera {
-            eye: target + travel * fit + Vec3::Y * 0.3,
+            eye: target + travel * fit + Vec3::Y * (0.3 * size),
             target,
             focal_mm,
         },
@@ -221,6 +238,22 @@ impl Orbit {
     /// The camera at `frame` of a take whose character origins are `path`.
     pub fn camera(&self, path: &[Vec3], frame: usize) -> Camera {
         self.camera_around(self.target(path, frame))
+    }
+
+    /// [`Self::camera`] for a character `size` times the built-in body's
+    /// height: the target at its hips, the distance scaled.
+    pub fn camera_scaled(&self, path: &[Vec3], frame: usize, size: f32) -> Camera {
+        let size = if size.is_finite() && size > 0.0 {
+            size
+        } else {
+            1.0
+        };
+        let target = self.target(path, frame) + Vec3::Y * (ORBIT_TARGET_HEIGHT * (size - 1.0));
+        Self {
+            distance: self.distance * size,
+            ..*self
+        }
+        .camera_around(target)
     }
 
     /// The camera looking at `target` (pitch and distance clamped).

@@ -162,6 +162,9 @@ impl SkinnedMesh {
 pub struct CharacterLook {
     pub mesh: std::sync::Arc<SkinnedMesh>,
     pub rig: Rig,
+    /// Its height relative to the built-in body's (the rest height of its
+    /// head joint over 1.5 m), for the cameras.
+    pub size: f32,
 }
 
 impl CharacterLook {
@@ -174,6 +177,7 @@ impl CharacterLook {
         let toes = |t: H, f: H| map.get(t).unwrap_or(j(f));
         Self {
             mesh: std::sync::Arc::new(mesh),
+            size: (character.rest_world()[j(H::Head)].translation.y / 1.5).clamp(0.01, 100.0),
             rig: Rig {
                 hips: j(H::Hips),
                 head: j(H::Head),
@@ -196,6 +200,9 @@ pub struct Scene {
     skinned: std::sync::Arc<SkinnedMesh>,
     /// The joint under which the shadow lies.
     hips: usize,
+    /// The character's height relative to the built-in body's (1 for the
+    /// built-in body): cameras frame it.
+    pub size: f32,
     pub footprints: Vec<Footprint>,
     /// Character origin (hips on the floor) of every frame.
     pub path: Vec<Vec3>,
@@ -273,6 +280,7 @@ impl Scene {
         Self {
             skinned,
             hips,
+            size: 1.0,
             footprints,
             path,
             facing,
@@ -286,7 +294,10 @@ impl Scene {
         contacts: Option<&[Vec<bool>; 2]>,
         look: &CharacterLook,
     ) -> Self {
-        Self::with_mesh(motion, contacts, Some(look.rig.clone()), look.mesh.clone())
+        let mut scene =
+            Self::with_mesh(motion, contacts, Some(look.rig.clone()), look.mesh.clone());
+        scene.size = look.size;
+        scene
     }
 
     /// The drawn mesh.
@@ -344,9 +355,9 @@ fn draw(
     target: &mut Target,
 ) -> (u32, u32, Vec<u8>) {
     let (w, h) = (target.width, target.height);
-    let cam = opts
-        .camera_override
-        .unwrap_or_else(|| camera::place(opts.camera, &scene.path, frame, opts.focal_mm));
+    let cam = opts.camera_override.unwrap_or_else(|| {
+        camera::place_scaled(opts.camera, &scene.path, frame, opts.focal_mm, scene.size)
+    });
     let m = cam.clip_from_world(w, h);
 
     // Footprints and the path: flat shapes just above the floor.
