@@ -371,3 +371,60 @@ fn exports_and_frames_at_another_frame_rate() {
     }
     assert!(!dir.join("x.bvh").exists());
 }
+
+/// `render --character`: frames of the take on a character made by the
+/// project's own glTF writer (drawn with its skinned mesh, on its taller
+/// skeleton: the image differs from the built-in body's); a bad character
+/// is a one-line error and no frame.
+#[test]
+fn render_on_a_character() {
+    let dir = scratch_dir("cli-render-character");
+    let m = fingerwalk_core::bvh::parse(&walking_bvh(10), "rig", Default::default()).unwrap();
+    let joints: Vec<fingerwalk_core::Joint> = m
+        .skeleton()
+        .joints()
+        .iter()
+        .map(|j| fingerwalk_core::Joint {
+            offset: j.offset * 1.3,
+            end_site: j.end_site.map(|e| e * 1.3),
+            ..j.clone()
+        })
+        .collect();
+    let sk = fingerwalk_core::Skeleton::new(joints).unwrap();
+    let nj = sk.len();
+    let t: Vec<_> = (0..10 * nj).map(|i| sk.joint(i % nj).offset).collect();
+    let rig = fingerwalk_core::Motion::new("rig", 30.0, sk, t, vec![Default::default(); 10 * nj])
+        .unwrap();
+    let character = dir.join("rig.glb");
+    fingerwalk_exporters::gltf_writer::write_glb_file(&rig, &character).unwrap();
+    let render = |out: &Path, extra: &[&str]| {
+        let mut a = vec![
+            "render",
+            "samples/walk.fwalk.json",
+            "-o",
+            s(out),
+            "--width",
+            "160",
+            "--height",
+            "120",
+            "--range",
+            "30..30",
+        ];
+        a.extend_from_slice(extra);
+        fw(&a)
+    };
+    let (plain, on) = (dir.join("plain"), dir.join("on"));
+    let o = render(&plain, &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = render(&on, &["--character", s(&character)]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let a = std::fs::read(plain.join("walk_0030.png")).unwrap();
+    let b = std::fs::read(on.join("walk_0030.png")).unwrap();
+    assert_ne!(a, b, "the character is drawn, not the built-in body");
+    let bad = dir.join("bad.glb");
+    std::fs::write(&bad, b"nope").unwrap();
+    let none = dir.join("none");
+    let o = render(&none, &["--character", s(&bad)]);
+    assert_user_error(&o, "bad.glb");
+    assert!(!none.join("walk_0030.png").exists());
+}

@@ -220,6 +220,17 @@ pub enum Command {
         /// resampled; --range counts these frames); default: the take's.
         #[arg(long, value_parser = export::parse_fps, allow_negative_numbers = true)]
         fps: Option<f32>,
+        /// Draw the take on this character (.glb, .gltf: its own meshes;
+        /// .bvh: the built-in body on its skeleton), retargeted as `synth
+        /// --character` does.
+        #[arg(long)]
+        character: Option<PathBuf>,
+        /// With --character: a bone map (JSON: humanoid bone -> node name).
+        #[arg(long, requires = "character")]
+        map: Option<PathBuf>,
+        /// With --character: which skin of a character with several.
+        #[arg(long, requires = "character")]
+        skin: Option<usize>,
     },
     /// Writes a procedural finger-walk session.
     Generate {
@@ -415,6 +426,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             supersample,
             model,
             fps,
+            character,
+            map,
+            skin,
         }) => render::run(render::Args {
             input: &input,
             output: &output,
@@ -431,6 +445,11 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             range: range.as_deref(),
             model: model.as_deref(),
             fps,
+            character: character.as_deref().map(|c| retarget::Target {
+                character: c,
+                map: map.as_deref(),
+                skin,
+            }),
         }),
         Some(Command::Generate {
             output,

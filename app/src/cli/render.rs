@@ -1,6 +1,8 @@
 //! `fingerwalk render SESSION|IN.bvh -o DIR [--width W --height H --camera ...] [--range a..b]`:
 //! PNG frames `DIR/NAME_0001.png`... (Blender's image-sequence numbering),
-//! rendered on every core with progress on stderr.
+//! rendered on every core with progress on stderr; with `--character CHAR
+//! [--map M] [--skin N]`, the take retargeted onto the user's character and
+//! drawn with its own meshes.
 
 use std::path::Path;
 use std::time::Instant;
@@ -9,10 +11,12 @@ use anyhow::{Context as _, bail};
 use fingerwalk_core::session::Session;
 use fingerwalk_core::synth;
 use fingerwalk_core::{FileKind, Motion, resample, work_queue};
+use fingerwalk_exporters::character::CharacterOptions;
+use fingerwalk_exporters::character_mesh;
 use fingerwalk_exporters::export::{
-    ExportOptions, Format, FrameRange, Progress, Take, write_frames,
+    ExportOptions, Format, FrameRange, Progress, Take, write_frames_on,
 };
-use fingerwalk_exporters::render::{Background, CameraPreset, RenderOptions};
+use fingerwalk_exporters::render::{Background, CameraPreset, CharacterLook, RenderOptions};
 
 use super::model_arg;
 
@@ -24,6 +28,8 @@ pub struct Args<'a> {
     pub model: Option<&'a Path>,
     /// Frame rate of the frames (the motion resampled); None: the take's.
     pub fps: Option<f32>,
+    /// Draw the take on this character.
+    pub character: Option<super::retarget::Target<'a>>,
 }
 
 /// Parses `--camera`.
@@ -109,7 +115,24 @@ fn load(input: &Path, model: Option<&Path>) -> anyhow::Result<(Motion, Option<[V
 
 pub fn run(a: Args<'_>) -> anyhow::Result<()> {
     a.options.check()?;
+    // The character is read first: a bad one fails fast.
+    let character = a.character.map(|t| t.load()).transpose()?;
     let (motion, contacts) = load(a.input, a.model)?;
+    let (motion, look) = match (&character, &a.character) {
+        (Some(target), Some(t)) => {
+            let mesh = character_mesh::read_meshes(
+                t.character,
+                &CharacterOptions {
+                    map: t.map,
+                    skin: t.skin,
+                },
+                target,
+            )?;
+            let moved = super::retarget::onto_character(&motion, target, contacts.clone())?;
+            (moved, Some(CharacterLook::new(target, mesh)))
+        }
+        _ => (motion, None),
+    };
     if motion.frame_count() == 0 {
         bail!("{}: the take has no frames", a.input.display());
     }
@@ -147,7 +170,7 @@ pub fn run(a: Args<'_>) -> anyhow::Result<()> {
         contacts: contacts.as_ref(),
         ..Take::new(&motion)
     };
-    let written = write_frames(&take, a.output, &options, &progress)?;
+    let written = write_frames_on(&take, look.as_ref(), a.output, &options, &progress)?;
     let secs = start.elapsed().as_secs_f64();
     let threads = work_queue::threads_for(written.frames, None);
     eprintln!(
