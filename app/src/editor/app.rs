@@ -12,6 +12,7 @@ use fingerwalk_core::Motion;
 use fingerwalk_core::session::Session;
 use fingerwalk_exporters::render::Scene;
 
+use super::character::{CharacterDialog, LoadedCharacter};
 use super::commands::{Command, Selection};
 use super::document::Document;
 use super::export_dialog::{ExportDialog, ExportSettings};
@@ -54,9 +55,12 @@ pub struct Launch {
     pub stats: bool,
 }
 
-/// The synthesized take and its two scenes.
+/// The synthesized take and its two scenes; on a character, the motions
+/// shown (and exported) are the take retargeted onto it.
 pub struct TakeView {
     pub motion: TakeMotion,
+    pub(super) shown_raw: Arc<Motion>,
+    pub(super) shown_cleaned: Arc<Motion>,
     pub(super) scene_raw: Arc<Scene>,
     pub(super) scene_cleaned: Arc<Scene>,
     pub(super) content_id: u64,
@@ -105,6 +109,11 @@ pub struct Runtime {
     pub(super) replace_offer: Option<PathBuf>,
     /// The walk cycle's loop region and its preview.
     pub looping: LoopState,
+    /// The character the take is shown and exported on (None: the
+    /// built-in body).
+    pub character: Option<Arc<LoadedCharacter>>,
+    /// Character > Open character...'s form, while it is open.
+    pub character_dialog: Option<CharacterDialog>,
     /// A phone or tablet as the pad (its server and window).
     pub phone: PhonePad,
     /// The last message for the status bar.
@@ -152,6 +161,8 @@ impl Default for Runtime {
             recover_offer: None,
             replace_offer: None,
             looping: LoopState::default(),
+            character: None,
+            character_dialog: None,
             phone: PhonePad::default(),
             status: None,
             takes_recorded: 0,
@@ -315,6 +326,18 @@ impl EditorApp {
 
     pub fn session(&self) -> &Session {
         self.rt.doc.session()
+    }
+
+    /// The synthesized take as the viewport shows it (the cleaned or raw
+    /// motion, on the character when there is one) and its scene.
+    pub fn shown_take(&self) -> Option<(&Scene, &Motion)> {
+        self.rt.take.as_ref().map(|t| {
+            if self.show_raw {
+                (&*t.scene_raw, &*t.shown_raw)
+            } else {
+                (&*t.scene_cleaned, &*t.shown_cleaned)
+            }
+        })
     }
 
     /// Live frames synthesized during the current (or last) recording.

@@ -13,7 +13,10 @@ use fingerwalk_core::session::{Edit, Session, trim};
 use fingerwalk_exporters::render::Scene;
 
 use super::app::{EditorApp, NEW_TAKE_SECS, Pending, ReferenceClip, TakeView};
-use super::commands::{Command, Dialog, RecoverAnswer, Selection, Toggle, UnsavedAnswer};
+use super::character::{CharacterDialog, LoadedCharacter};
+use super::commands::{
+    CharacterChoice, Command, Dialog, RecoverAnswer, Selection, Toggle, UnsavedAnswer,
+};
 use super::document::Document;
 use super::export_dialog::ExportSource;
 use super::files::{self, DialogPurpose, FileDialog, Opened};
@@ -169,6 +172,11 @@ impl EditorApp {
                 rt.file_dialog = Some(FileDialog::new(DialogPurpose::SaveAs, Some(&start)));
             }
             Command::Show(Dialog::Export) => rt.export.open = true,
+            Command::Show(Dialog::OpenCharacter) => {
+                let current = rt.character.as_ref().map(|c| &c.choice);
+                rt.character_dialog = Some(CharacterDialog::new(current));
+            }
+            Command::SetCharacter(choice) => self.set_character(choice, now),
             Command::Show(Dialog::PhonePad) => rt.phone.open(ctx),
             Command::AnswerUnsaved(answer) => self.answer_unsaved(ctx, answer, now),
             Command::AnswerRecover(answer) => self.answer_recover(answer, now),
@@ -271,14 +279,18 @@ impl EditorApp {
                 contacts: None,
                 camera: self.camera.clone(),
                 loop_region: None,
+                character: None,
             });
         }
+        // On a character: the motions shown, already retargeted.
+        let character = self.rt.character.clone();
         self.rt.take.as_ref().map(|t| ExportSource {
-            raw: t.motion.raw.clone(),
-            cleaned: t.motion.cleaned.clone(),
+            raw: t.shown_raw.clone(),
+            cleaned: t.shown_cleaned.clone(),
             contacts: Some(t.motion.contacts.clone()),
             camera: self.camera.clone(),
             loop_region: self.rt.looping.region,
+            character: character.filter(|_| !Arc::ptr_eq(&t.shown_cleaned, &t.motion.cleaned)),
         })
     }
 
@@ -310,15 +322,7 @@ impl EditorApp {
                     match result {
                         Ok(m) => {
                             self.rt.synth_error = None;
-                            self.rt.content_counter += 1;
-                            let scene_raw = Arc::new(Scene::new(&m.raw, Some(&m.contacts)));
-                            let scene_cleaned = Arc::new(Scene::new(&m.cleaned, Some(&m.contacts)));
-                            self.rt.take = Some(TakeView {
-                                motion: m,
-                                scene_raw,
-                                scene_cleaned,
-                                content_id: self.rt.content_counter,
-                            });
+                            self.show_take(m);
                         }
                         Err(e) => self.rt.synth_error = Some(e),
                     }
@@ -330,6 +334,80 @@ impl EditorApp {
                         .set_status(now, format!("live synthesis stopped: {e}"), true);
                 }
             }
+        }
+    }
+
+    /// Shows a synthesized take: on the built-in body, or retargeted onto
+    /// the character (a failure says why and shows the built-in body).
+    fn show_take(&mut self, m: synth_worker::TakeMotion) {
+        self.rt.content_counter += 1;
+        let on_character = self.rt.character.as_ref().map(|c| {
+            let moved = c
+                .retarget(&m.raw, &m.contacts)
+                .and_then(|raw| Ok((raw, c.retarget(&m.cleaned, &m.contacts)?)));
+            (c.clone(), moved)
+        });
+        let view = match on_character {
+            Some((c, Ok((raw, cleaned)))) => TakeView {
+                scene_raw: Arc::new(Scene::on_character(&raw, Some(&m.contacts), &c.look)),
+                scene_cleaned: Arc::new(Scene::on_character(&cleaned, Some(&m.contacts), &c.look)),
+                shown_raw: Arc::new(raw),
+                shown_cleaned: Arc::new(cleaned),
+                motion: m,
+                content_id: self.rt.content_counter,
+            },
+            other => {
+                if let Some((c, Err(e))) = other {
+                    let now = self.rt.last_time.unwrap_or(0.0);
+                    self.rt.set_status(
+                        now,
+                        format!("cannot show the take on {}: {e:#}", c.name()),
+                        true,
+                    );
+                }
+                TakeView {
+                    scene_raw: Arc::new(Scene::new(&m.raw, Some(&m.contacts))),
+                    scene_cleaned: Arc::new(Scene::new(&m.cleaned, Some(&m.contacts))),
+                    shown_raw: m.raw.clone(),
+                    shown_cleaned: m.cleaned.clone(),
+                    motion: m,
+                    content_id: self.rt.content_counter,
+                }
+            }
+        };
+        self.rt.take = Some(view);
+    }
+
+    /// Character > Built-in (None) or a character file: loads it, then
+    /// shows the take on it. A file that cannot be read keeps the current
+    /// character and says why.
+    fn set_character(&mut self, choice: Option<CharacterChoice>, now: f64) {
+        match choice {
+            None => {
+                self.rt.character = None;
+                self.rt
+                    .set_status(now, "character: the built-in body", false);
+            }
+            Some(c) => match LoadedCharacter::load(&c) {
+                Ok(loaded) => {
+                    let text = format!(
+                        "character: {} ({} joints)",
+                        loaded.name(),
+                        loaded.character.skeleton().len()
+                    );
+                    self.rt.character = Some(Arc::new(loaded));
+                    self.rt.set_status(now, text, false);
+                }
+                Err(e) => {
+                    self.rt
+                        .set_status(now, format!("cannot open the character: {e:#}"), true);
+                    return;
+                }
+            },
+        }
+        // The take again, on the new body.
+        if let Some(t) = self.rt.take.take() {
+            self.show_take(t.motion);
         }
     }
 

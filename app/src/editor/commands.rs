@@ -9,6 +9,8 @@ use fingerwalk_core::cycle::{RootMode, Window};
 use fingerwalk_core::session::recorder::PadEvent;
 use fingerwalk_core::session::{ContactId, Edit};
 
+pub use super::character::CharacterChoice;
+
 /// What is selected on the timeline.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Selection {
@@ -26,6 +28,8 @@ pub enum Dialog {
     Export,
     /// The phone pad's window (it starts the pad server).
     PhonePad,
+    /// Character > Open character... (a file, a map file, a skin).
+    OpenCharacter,
 }
 
 /// The answer to "discard unsaved changes?".
@@ -129,4 +133,9 @@ pub enum Command {
     SuggestLoopRegion,
     /// In place or with root motion, for the preview and the export.
     SetLoopRootMode(RootMode),
+
+    /// Show and export the take on this character (None: the built-in
+    /// body). A file that cannot be read leaves the current one and says
+    /// why in the status line.
+    SetCharacter(Option<CharacterChoice>),
 }

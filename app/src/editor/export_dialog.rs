@@ -19,6 +19,7 @@ use fingerwalk_exporters::export::{
     self, ExportOptions, Format, FrameRange, Progress, Take, fps_text,
 };
 
+use super::character::SharedCharacter;
 use super::viewport::CameraSettings;
 
 /// Export options, kept between runs.
@@ -77,6 +78,9 @@ pub struct ExportSource {
     pub camera: CameraSettings,
     /// The timeline's loop region: a walk cycle exports exactly it.
     pub loop_region: Option<Window>,
+    /// The character `raw` and `cleaned` are on (retargeted): PNG frames
+    /// draw its meshes, a `.glb` of a `.glb` character keeps them.
+    pub character: Option<SharedCharacter>,
 }
 
 struct ExportJob {
@@ -222,8 +226,11 @@ pub fn run_export(
         source.loop_region,
     );
     let out = s.format.output_path(&path);
-    let w = export::export(&take, &path, &options, progress)
-        .with_context(|| format!("{}: export failed", out.display()))?;
+    let w = match &source.character {
+        Some(c) => export_on_character(c, &take, &path, &options, progress)?,
+        None => export::export(&take, &path, &options, progress)
+            .with_context(|| format!("{}: export failed", out.display()))?,
+    };
     Ok(match &w.first_frame_file {
         Some(first) => format!(
             "wrote {w}, {}",
@@ -242,6 +249,67 @@ pub fn run_export(
             "wrote {w}; set Blender's frame rate to {} before importing",
             fps_text(w.fps)
         ),
+    })
+}
+
+/// Exports a take that is on `character` (as `fingerwalk synth
+/// --character` writes it): PNG frames drawn with its meshes, a `.glb`
+/// character's own file with the animation when the output is `.glb`,
+/// other formats through the pipeline on its skeleton. Walk cycles are
+/// cut from the built-in body's take only.
+fn export_on_character(
+    character: &SharedCharacter,
+    take: &Take<'_>,
+    path: &Path,
+    options: &ExportOptions,
+    progress: &(dyn Fn(Progress) + Sync),
+) -> anyhow::Result<export::Written> {
+    let out = options.format.output_path(path);
+    if options.cycle.is_some() {
+        anyhow::bail!(
+            "walk cycles on a character are not exported from the editor yet: choose Character > Built-in, or export the take"
+        );
+    }
+    if options.format == Format::Png {
+        return export::write_frames_on(take, Some(&character.look), path, options, progress)
+            .with_context(|| format!("{}: export failed", out.display()));
+    }
+    if !character.keeps_meshes(options.format) {
+        return export::export(take, path, options, progress)
+            .with_context(|| format!("{}: export failed", out.display()));
+    }
+    // The frames, rate and raw choice of the dialog, then the character's
+    // own file with the animation.
+    let source = if options.raw {
+        take.raw.unwrap_or(take.cleaned)
+    } else {
+        take.cleaned
+    };
+    let frames = source.frame_count();
+    let (first, last) = match options.frames {
+        FrameRange::Take { first, last } if frames > 0 && first <= last && last < frames => {
+            (first, last)
+        }
+        FrameRange::Take { first, last } => {
+            anyhow::bail!(
+                "frames {}..{} are not in the take of {frames}",
+                first + 1,
+                last + 1
+            )
+        }
+        _ => (0, frames.saturating_sub(1)),
+    };
+    let mut motion = export::slice(source, first, last, options.in_place)?;
+    if let Some(fps) = options.fps {
+        motion = resample::resample(&motion, fps)?;
+    }
+    character.write_glb(&motion, &out)?;
+    progress(Progress { done: 1, total: 1 });
+    Ok(export::Written {
+        frames: motion.frame_count(),
+        fps: motion.fps(),
+        path: out,
+        first_frame_file: None,
     })
 }
 
@@ -557,6 +625,7 @@ mod tests {
             contacts: with_contacts.then_some(contacts),
             camera: CameraSettings::default(),
             loop_region: None,
+            character: None,
         }
     }
 

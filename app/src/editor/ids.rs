@@ -19,6 +19,7 @@ pub const INSPECTOR_CONTACT_GRID: &str = "inspector-contact";
 pub const INSPECTOR_KEY_GRID: &str = "inspector-key";
 pub const INSPECTOR_TAKE_GRID: &str = "inspector-take";
 pub const EXPORT_GRID: &str = "export-grid";
+pub const CHARACTER_GRID: &str = "character-grid";
 
 /// The export window (its title is its id).
 pub const EXPORT_WINDOW: &str = "Export";
@@ -76,4 +77,18 @@ pub fn replace_prompt() -> Id {
 
 pub fn file_dialog() -> Id {
     Id::unique("file-dialog")
+}
+
+pub fn character_dialog() -> Id {
+    Id::unique("character-dialog")
+}
+
+/// The character dialog's file field.
+pub fn character_path() -> Id {
+    Id::unique("character-path")
+}
+
+/// The character dialog's map file field.
+pub fn character_map() -> Id {
+    Id::unique("character-map")
 }

@@ -8,6 +8,7 @@
 
 pub mod app;
 mod apply;
+pub mod character;
 pub mod commands;
 pub mod document;
 pub mod export_dialog;

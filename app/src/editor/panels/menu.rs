@@ -1,4 +1,4 @@
-//! The menu bar: File and Edit, with each item's shortcut shown.
+//! The menu bar: File, Character and Edit, with each item's shortcut shown.
 
 use super::super::app::EditorApp;
 use super::super::commands::{Command, Dialog};
@@ -53,6 +53,22 @@ pub fn menu_ui(ui: &mut egui::Ui, app: &EditorApp, cmds: &mut Vec<Command>) {
         ui.separator();
         if item(ui, true, "Quit", Some(&keys::QUIT)) {
             cmds.push(Command::Quit);
+        }
+    });
+    ui.menu_button("Character", |ui| {
+        let current = rt.character.as_ref();
+        if ui
+            .radio(current.is_none(), "Built-in")
+            .on_hover_text("The built-in mannequin on the model's skeleton")
+            .clicked()
+        {
+            cmds.push(Command::SetCharacter(None));
+        }
+        if let Some(c) = current {
+            let _ = ui.radio(true, c.name());
+        }
+        if item(ui, true, "Open character...", None) {
+            cmds.push(Command::Show(Dialog::OpenCharacter));
         }
     });
     ui.menu_button("Edit", |ui| {

@@ -3,6 +3,7 @@
 //! dialog. Each answer is a command with an enum, never a number.
 
 use super::super::app::{EditorApp, Pending};
+use super::super::character::{self, CharacterOutcome};
 use super::super::commands::{Command, RecoverAnswer, UnsavedAnswer};
 use super::super::export_dialog::export_dialog_ui;
 use super::super::files::{self, DialogOutcome, DialogPurpose};
@@ -10,6 +11,7 @@ use super::super::ids;
 
 pub fn prompts_ui(ctx: &egui::Context, app: &mut EditorApp, cmds: &mut Vec<Command>) {
     file_dialog(ctx, app, cmds);
+    character_dialog(ctx, app, cmds);
     if let Some(pending) = &app.rt.pending {
         unsaved_prompt(ctx, pending, app.rt.doc.path.is_some(), cmds);
     }
@@ -48,6 +50,21 @@ fn file_dialog(ctx: &egui::Context, app: &mut EditorApp, cmds: &mut Vec<Command>
                 DialogPurpose::Open => Command::Open(p),
                 DialogPurpose::SaveAs => Command::SaveAs(p),
             });
+        }
+    }
+}
+
+/// Character > Open character...: the form's choice is a command.
+fn character_dialog(ctx: &egui::Context, app: &mut EditorApp, cmds: &mut Vec<Command>) {
+    let Some(dlg) = &mut app.rt.character_dialog else {
+        return;
+    };
+    match character::character_dialog_ui(ctx, dlg) {
+        CharacterOutcome::Open => {}
+        CharacterOutcome::Cancelled => app.rt.character_dialog = None,
+        CharacterOutcome::Chosen(c) => {
+            app.rt.character_dialog = None;
+            cmds.push(Command::SetCharacter(Some(c)));
         }
     }
 }

@@ -59,9 +59,9 @@ pub fn viewport_panel_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
     } else {
         rt.take.as_ref().map(|t| {
             let (scene, motion, id) = if show_raw {
-                (&t.scene_raw, &t.motion.raw, t.content_id * 2)
+                (&t.scene_raw, &t.shown_raw, t.content_id * 2)
             } else {
-                (&t.scene_cleaned, &t.motion.cleaned, t.content_id * 2 + 1)
+                (&t.scene_cleaned, &t.shown_cleaned, t.content_id * 2 + 1)
             };
             ViewContent {
                 id,

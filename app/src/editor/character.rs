@@ -1,0 +1,254 @@
+//! The Character menu's state: the built-in body, or the user's character
+//! (`.glb`/`.gltf` with its own meshes, `.bvh` with the built-in body on
+//! its skeleton) with an optional bone map file and skin. The take is
+//! shown and exported on it the way `fingerwalk synth --character` does:
+//! the synthesis model's skeleton found by name, retargeted with foot IK
+//! through the session's contacts ([`fingerwalk_core::retarget`]); a `.glb`
+//! character exported as `.glb` keeps its meshes
+//! ([`fingerwalk_exporters::character_glb`]), other outputs go through the
+//! export pipeline on its skeleton.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use anyhow::Context as _;
+use fingerwalk_core::retarget::{self, Character, RetargetOptions};
+use fingerwalk_core::{FileKind, Motion};
+use fingerwalk_exporters::character::{CharacterOptions, read_character};
+use fingerwalk_exporters::character_mesh::read_meshes;
+use fingerwalk_exporters::render::CharacterLook;
+
+/// Which character file to load.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct CharacterChoice {
+    pub path: PathBuf,
+    /// A bone map (JSON: humanoid bone -> node name).
+    pub map: Option<PathBuf>,
+    /// Which skin of a glTF with several.
+    pub skin: Option<usize>,
+}
+
+/// A character read and ready to draw.
+#[derive(Debug)]
+pub struct LoadedCharacter {
+    pub choice: CharacterChoice,
+    pub character: Character,
+    pub look: CharacterLook,
+}
+
+impl LoadedCharacter {
+    /// Reads the character and its meshes; errors name the file.
+    pub fn load(choice: &CharacterChoice) -> anyhow::Result<Self> {
+        let options = CharacterOptions {
+            map: choice.map.as_deref(),
+            skin: choice.skin,
+        };
+        let character = read_character(&choice.path, &options)?;
+        let mesh = read_meshes(&choice.path, &options, &character)?;
+        let look = CharacterLook::new(&character, mesh);
+        Ok(Self {
+            choice: choice.clone(),
+            character,
+            look,
+        })
+    }
+
+    /// The file name, for the menu and the status line.
+    pub fn name(&self) -> String {
+        self.choice.path.file_name().map_or_else(
+            || self.choice.path.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        )
+    }
+
+    /// `motion` (on the synthesis model's skeleton) on this character, its
+    /// feet held through `contacts`.
+    pub fn retarget(&self, motion: &Motion, contacts: &[Vec<bool>; 2]) -> anyhow::Result<Motion> {
+        let source =
+            Character::detect("the synthesis model's skeleton", motion.skeleton().clone())?;
+        let options = RetargetOptions {
+            foot_ik: true,
+            contacts: Some(contacts.clone()),
+        };
+        Ok(retarget::retarget(
+            motion,
+            &source,
+            &self.character,
+            &options,
+        )?)
+    }
+
+    /// Whether an export to `format` keeps the character's own meshes (a
+    /// `.glb` character written as `.glb`).
+    pub fn keeps_meshes(&self, format: fingerwalk_exporters::export::Format) -> bool {
+        format == fingerwalk_exporters::export::Format::Glb
+            && FileKind::Glb.matches(&self.choice.path)
+    }
+
+    /// Writes `motion` (on this character) into a copy of its `.glb`.
+    pub fn write_glb(&self, motion: &Motion, out: &Path) -> anyhow::Result<()> {
+        fingerwalk_exporters::character_glb::write(&self.choice.path, self.choice.skin, motion, out)
+            .with_context(|| format!("{}: export failed", out.display()))
+    }
+}
+
+/// The form of Character > Open character...: the character file, an
+/// optional map file and skin.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CharacterDialog {
+    pub path: String,
+    pub map: String,
+    pub skin: String,
+    pub error: Option<String>,
+}
+
+impl CharacterDialog {
+    /// The form filled with the current choice, if any.
+    pub fn new(current: Option<&CharacterChoice>) -> Self {
+        match current {
+            Some(c) => Self {
+                path: c.path.display().to_string(),
+                map: c
+                    .map
+                    .as_ref()
+                    .map(|m| m.display().to_string())
+                    .unwrap_or_default(),
+                skin: c.skin.map(|s| s.to_string()).unwrap_or_default(),
+                error: None,
+            },
+            None => Self::default(),
+        }
+    }
+
+    /// The choice the form holds, or why it is not one.
+    pub fn choice(&self) -> Result<CharacterChoice, String> {
+        let path = PathBuf::from(self.path.trim());
+        match FileKind::from_path(&path) {
+            Some(FileKind::Glb | FileKind::Gltf | FileKind::Bvh) => {}
+            _ => return Err("the character must be a .glb, .gltf or .bvh file".into()),
+        }
+        let map = Some(self.map.trim())
+            .filter(|m| !m.is_empty())
+            .map(PathBuf::from);
+        let skin = match self.skin.trim() {
+            "" => None,
+            s => Some(
+                s.parse()
+                    .map_err(|_| format!("skin '{s}' is not a number (0, 1, ...)"))?,
+            ),
+        };
+        Ok(CharacterChoice { path, map, skin })
+    }
+}
+
+/// What the dialog returned this frame.
+pub enum CharacterOutcome {
+    Open,
+    Cancelled,
+    Chosen(CharacterChoice),
+}
+
+/// The character dialog (a modal).
+pub fn character_dialog_ui(ctx: &egui::Context, dlg: &mut CharacterDialog) -> CharacterOutcome {
+    let mut outcome = CharacterOutcome::Open;
+    let modal = egui::Modal::new(super::ids::character_dialog()).show(ctx, |ui| {
+        ui.set_width(520.0);
+        ui.heading("Open a character");
+        ui.label("A humanoid .glb or .gltf (drawn with its own meshes) or .bvh (its skeleton).");
+        egui::Grid::new(super::ids::CHARACTER_GRID)
+            .num_columns(2)
+            .show(ui, |ui| {
+                ui.label("Character");
+                ui.add(
+                    egui::TextEdit::singleline(&mut dlg.path)
+                        .id(super::ids::character_path())
+                        .desired_width(400.0),
+                );
+                ui.end_row();
+                ui.label("Map file");
+                ui.add(
+                    egui::TextEdit::singleline(&mut dlg.map)
+                        .id(super::ids::character_map())
+                        .hint_text("optional: humanoid bone -> node name (JSON)")
+                        .desired_width(400.0),
+                );
+                ui.end_row();
+                ui.label("Skin");
+                ui.add(
+                    egui::TextEdit::singleline(&mut dlg.skin)
+                        .hint_text("optional: for a file with several")
+                        .desired_width(80.0),
+                );
+                ui.end_row();
+            });
+        if let Some(e) = &dlg.error {
+            ui.colored_label(egui::Color32::RED, e);
+        }
+        ui.horizontal(|ui| {
+            if ui
+                .add_enabled(
+                    !dlg.path.trim().is_empty(),
+                    egui::Button::new("Open character"),
+                )
+                .clicked()
+            {
+                match dlg.choice() {
+                    Ok(c) => outcome = CharacterOutcome::Chosen(c),
+                    Err(e) => dlg.error = Some(e),
+                }
+            }
+            if ui.button("Cancel").clicked() {
+                outcome = CharacterOutcome::Cancelled;
+            }
+        });
+    });
+    if modal.should_close() && matches!(outcome, CharacterOutcome::Open) {
+        outcome = CharacterOutcome::Cancelled;
+    }
+    outcome
+}
+
+/// A shared character, for the export thread.
+pub type SharedCharacter = Arc<LoadedCharacter>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_form_checks_its_fields() {
+        let mut d = CharacterDialog {
+            path: "robot.glb".into(),
+            map: " ".into(),
+            skin: "".into(),
+            error: None,
+        };
+        assert_eq!(
+            d.choice(),
+            Ok(CharacterChoice {
+                path: "robot.glb".into(),
+                map: None,
+                skin: None
+            })
+        );
+        d.skin = "x".into();
+        assert!(d.choice().is_err());
+        d.skin = "2".into();
+        d.map = "m.json".into();
+        assert_eq!(
+            d.choice().map(|c| (c.skin, c.map)),
+            Ok((Some(2), Some("m.json".into())))
+        );
+        d.path = "robot.fbx".into();
+        assert!(d.choice().is_err());
+        assert_eq!(
+            CharacterDialog::new(Some(&CharacterChoice {
+                path: "a.bvh".into(),
+                map: None,
+                skin: Some(1),
+            }))
+            .skin,
+            "1"
+        );
+    }
+}

@@ -1,0 +1,201 @@
+//! The editor's Character menu, driven by egui_kittest: a character made
+//! by the project's own exporters (a skinned .glb, a .bvh) opened from the
+//! menu is what the viewport draws; the export dialog writes the take into
+//! a copy of the character's .glb (its nodes, its mesh); a broken file is
+//! a message in the status line, never a crash; Built-in goes back.
+
+mod common;
+
+use common::editor::{export_through_dialog, scratch, status_text, step_until, synthesized, walk};
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable as _;
+use fingerwalk::editor::EditorApp;
+use fingerwalk::editor::commands::{CharacterChoice, Command};
+use fingerwalk_core::{Joint, Motion, Skeleton, bvh};
+
+/// The tests' walking fixture on a taller rig (every offset 1.15 times):
+/// a humanoid with this project's bone names, not the model's skeleton.
+fn tall_fixture() -> Motion {
+    let m = bvh::parse(
+        &fingerwalk_tests::walking_bvh(20),
+        "tall",
+        Default::default(),
+    )
+    .expect("fixture");
+    let sk = m.skeleton();
+    let joints: Vec<Joint> = sk
+        .joints()
+        .iter()
+        .map(|j| Joint {
+            offset: j.offset * 1.15,
+            end_site: j.end_site.map(|e| e * 1.15),
+            ..j.clone()
+        })
+        .collect();
+    let sk = Skeleton::new(joints).expect("skeleton");
+    let n = m.frame_count();
+    let nj = sk.len();
+    let t: Vec<_> = (0..n * nj).map(|i| sk.joint(i % nj).offset).collect();
+    let r = vec![fingerwalk_core::Quat::IDENTITY; n * nj];
+    Motion::new("tall", 30.0, sk, t, r).expect("motion")
+}
+
+/// The JSON chunk of a .glb.
+fn glb_json(path: &std::path::Path) -> serde_json::Value {
+    let b = std::fs::read(path).expect("read the .glb");
+    assert_eq!(&b[..4], b"glTF", "{} is a .glb", path.display());
+    let len = u32::from_le_bytes([b[12], b[13], b[14], b[15]]) as usize;
+    serde_json::from_slice(&b[20..20 + len]).expect("its JSON chunk")
+}
+
+/// Opens the Character menu.
+fn character_menu(h: &mut Harness<'_, EditorApp>) {
+    h.get_by_label("Character").hover();
+    h.step();
+    h.get_by_label("Character").click();
+    for _ in 0..3 {
+        h.step();
+    }
+}
+
+fn choose(h: &mut Harness<'_, EditorApp>, path: &std::path::Path) {
+    character_menu(h);
+    h.get_by_label_contains("Open character...").click();
+    h.step();
+    h.step();
+    let dlg = h
+        .state_mut()
+        .rt
+        .character_dialog
+        .as_mut()
+        .expect("the character dialog is open");
+    dlg.path = path.to_string_lossy().into_owned();
+    h.step();
+    h.get_by_role_and_label(egui::accesskit::Role::Button, "Open character")
+        .click();
+    h.step();
+    h.step();
+}
+
+fn renders_after(h: &mut Harness<'_, EditorApp>, what: &str) {
+    let before = h.state().rt.viewport.renders;
+    step_until(h, what, |a| {
+        a.rt.viewport.renders > before && a.rt.viewport.is_up_to_date()
+    });
+}
+
+#[test]
+fn a_character_from_the_menu_is_drawn_and_exported_onto() {
+    let dir = scratch("character");
+    let character = dir.join("tall.glb");
+    fingerwalk_exporters::gltf_writer::write_glb_file(&tall_fixture(), &character)
+        .expect("write the character");
+    let mut h = synthesized(walk(3.0));
+    renders_after(&mut h, "the built-in body's render");
+    let model_joints = h.state().shown_take().expect("a take").1.skeleton().len();
+
+    choose(&mut h, &character);
+    let status = status_text(&h);
+    assert!(status.starts_with("character: tall.glb"), "{status}");
+    let app = h.state();
+    assert!(app.rt.character_dialog.is_none(), "the dialog closes");
+    let loaded = app.rt.character.as_ref().expect("the character is kept");
+    let (scene, motion) = app.shown_take().expect("a take");
+    // The viewport's take is the retargeted one, drawn with the
+    // character's own (skinned) mesh.
+    assert_eq!(motion.skeleton().len(), loaded.character.skeleton().len());
+    assert_eq!(motion.skeleton().joint(1).name, "Hips");
+    assert_ne!(motion.skeleton().len(), model_joints);
+    assert_eq!(scene.mesh().mesh.indices, loaded.look.mesh.mesh.indices);
+    renders_after(&mut h, "the character's render");
+    assert!(h.state().rt.viewport.last_render_ms.is_some());
+
+    // The export writes the take into a copy of the character's file.
+    let out = dir.join("on_tall.glb");
+    let r = export_through_dialog(&mut h, &out).expect("an outcome");
+    assert!(r.is_ok(), "{r:?}");
+    let (doc, own) = (glb_json(&out), glb_json(&character));
+    let names = |d: &serde_json::Value| -> Vec<String> {
+        d["nodes"]
+            .as_array()
+            .expect("nodes")
+            .iter()
+            .map(|n| n["name"].as_str().unwrap_or("").to_owned())
+            .collect()
+    };
+    assert_eq!(
+        names(&doc),
+        names(&own),
+        "the export's nodes are the character's"
+    );
+    assert_eq!(doc["meshes"], own["meshes"], "and its meshes");
+    assert_eq!(doc["skins"], own["skins"]);
+    let back = fingerwalk_exporters::gltf_reader::read_file(&out).expect("its animation");
+    assert_eq!(
+        back.frame_count(),
+        h.state().shown_take().unwrap().1.frame_count()
+    );
+
+    // A broken file: a message, the character stays.
+    h.state_mut().rt.export.open = false;
+    h.step();
+    let broken = dir.join("broken.glb");
+    std::fs::write(&broken, b"not a glTF at all").expect("write");
+    choose(&mut h, &broken);
+    let status = status_text(&h);
+    assert!(
+        status.starts_with("cannot open the character") && status.contains("broken.glb"),
+        "{status}"
+    );
+    assert!(h.state().rt.status.as_ref().is_some_and(|s| s.is_error));
+    assert!(h.state().rt.character.is_some());
+
+    // Built-in: the model's skeleton again.
+    character_menu(&mut h);
+    h.get_by_label_contains("Built-in").click();
+    h.step();
+    h.step();
+    assert!(h.state().rt.character.is_none());
+    assert_eq!(
+        h.state().shown_take().unwrap().1.skeleton().len(),
+        model_joints
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_bvh_character_is_its_skeleton_with_the_builtin_body() {
+    let dir = scratch("character-bvh");
+    let character = dir.join("tall.bvh");
+    bvh::write_file(&tall_fixture(), &character).expect("write the character");
+    let mut h = synthesized(walk(2.0));
+    let ctx = h.ctx.clone();
+    h.state_mut().apply(
+        &ctx,
+        Command::SetCharacter(Some(CharacterChoice {
+            path: character.clone(),
+            map: None,
+            skin: None,
+        })),
+    );
+    let loaded = h.state().rt.character.as_ref().expect("loaded");
+    let joints = loaded.character.skeleton().len();
+    let (scene, motion) = h.state().shown_take().expect("a take");
+    assert_eq!(motion.skeleton().len(), joints);
+    // The mannequin, one bone per joint of the character.
+    assert_eq!(scene.mesh().palette.len(), joints);
+    assert!(!scene.mesh().mesh.indices.is_empty());
+    renders_after(&mut h, "the render");
+    // A map file that does not exist: a message, not a crash.
+    h.state_mut().apply(
+        &ctx,
+        Command::SetCharacter(Some(CharacterChoice {
+            path: character,
+            map: Some(dir.join("missing.map.json")),
+            skin: None,
+        })),
+    );
+    let status = status_text(&h);
+    assert!(status.contains("missing.map.json"), "{status}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
