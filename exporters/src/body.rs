@@ -132,7 +132,7 @@ fn perpendicular(d: Vec3, hint: Vec3) -> Vec3 {
 fn add_part(mesh: &mut BodyMesh, part: &Part) {
     let axis = part.b - part.a;
     let len = axis.length();
-    if !(len > 1e-4) || !len.is_finite() {
+    if !len.is_finite() || len <= 1e-4 {
         return;
     }
     let d = axis / len;

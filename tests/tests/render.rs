@@ -284,6 +284,27 @@ fn robot_expressive_mid_stride_matches_its_golden_image() {
         start.elapsed().as_secs_f64() * 1e3,
         look.mesh.mesh.indices.len() / 3
     );
+    // The cost of a viewport-sized frame (1280x720, 2x2 samples, one
+    // thread), on the robot and on the built-in body of the same take.
+    let big = RenderOptions {
+        width: 1280,
+        height: 720,
+        ..Default::default()
+    };
+    let builtin = Scene::new(&r.cleaned, Some(&contacts));
+    let time = |scene: &Scene, motion: &fingerwalk_core::Motion| {
+        let start = std::time::Instant::now();
+        for f in 0..20 {
+            render::render_frame(scene, motion, frame - 10 + f, &big).unwrap();
+        }
+        start.elapsed().as_secs_f64() * 1e3 / 20.0
+    };
+    eprintln!(
+        "1280x720 per frame: RobotExpressive {:.1} ms, built-in mannequin {:.1} ms ({} triangles)",
+        time(&scene, &walk),
+        time(&builtin, &r.cleaned),
+        builtin.mesh().mesh.indices.len() / 3
+    );
     // Its own colours (the orange "Main" material) fill the middle.
     let orange = px
         .chunks_exact(4)

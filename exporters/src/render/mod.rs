@@ -425,8 +425,10 @@ fn draw(
 /// joints the skeleton lacks, and vertices whose weights are all zero,
 /// draw nothing rather than panic.
 fn draw_skinned(target: &mut Target, m: &Mat4, skinned: &SkinnedMesh, world: &[Rigid]) {
+    /// The skinning matrices and the skinned, lit vertices of a frame.
+    type Buffers = (Vec<Mat4>, Vec<(Vec3, [f32; 4])>);
     thread_local! {
-        static BUF: std::cell::RefCell<(Vec<Mat4>, Vec<(Vec3, [f32; 4])>)> =
+        static BUF: std::cell::RefCell<Buffers> =
             const { std::cell::RefCell::new((Vec::new(), Vec::new())) };
     }
     BUF.with(|cell| {
