@@ -330,3 +330,151 @@ fn robot_expressive_mid_stride_matches_its_golden_image() {
         path.display()
     );
 }
+
+/// The JSON and BIN chunks of a GLB.
+fn glb_chunks(b: &[u8]) -> (serde_json::Value, Vec<u8>) {
+    let word = |at: usize| u32::from_le_bytes([b[at], b[at + 1], b[at + 2], b[at + 3]]) as usize;
+    let json_len = word(12);
+    let json = serde_json::from_slice(&b[20..20 + json_len]).unwrap();
+    let bin_at = 20 + json_len;
+    let bin = b[bin_at + 8..bin_at + 8 + word(bin_at)].to_vec();
+    (json, bin)
+}
+
+fn glb_bytes(json: &serde_json::Value, bin: &[u8]) -> Vec<u8> {
+    let mut j = serde_json::to_vec(json).unwrap();
+    while j.len() % 4 != 0 {
+        j.push(b' ');
+    }
+    let mut bin = bin.to_vec();
+    while bin.len() % 4 != 0 {
+        bin.push(0);
+    }
+    let mut out = Vec::new();
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&((12 + 8 + j.len() + 8 + bin.len()) as u32).to_le_bytes());
+    out.extend_from_slice(&(j.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(&j);
+    out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"BIN\0");
+    out.extend_from_slice(&bin);
+    out
+}
+
+/// The byte offset of accessor `a`'s data in the BIN chunk.
+fn accessor_offset(json: &serde_json::Value, a: usize) -> usize {
+    let acc = &json["accessors"][a];
+    let view = &json["bufferViews"][acc["bufferView"].as_u64().unwrap() as usize];
+    view["byteOffset"].as_u64().unwrap_or(0) as usize
+        + acc["byteOffset"].as_u64().unwrap_or(0) as usize
+}
+
+/// A character whose joints sit in centimetres under a node scaled by
+/// 0.01 (as FBX exports are), its inverse bind matrices in centimetres:
+/// read in metres, and drawn where the same rig in metres is; and the
+/// same body as an unskinned mesh fixed below the hips joint: its bone is
+/// the hips, and at the rest pose it lies where the file puts it.
+#[test]
+fn centimetre_rigs_and_rigid_parts_are_drawn_in_place() {
+    use fingerwalk_core::retarget::{Character, RetargetOptions, retarget};
+    use fingerwalk_exporters::character::{CharacterOptions, read_character};
+    use fingerwalk_exporters::character_mesh::read_meshes;
+    use fingerwalk_exporters::render::CharacterLook;
+    let m = clip();
+    let dir = fingerwalk_tests::scratch_dir("cm_rig");
+    let glb = fingerwalk_exporters::gltf_writer::to_glb(&m).unwrap();
+    let (json, bin) = glb_chunks(&glb);
+    let nj = m.skeleton().len();
+    let skin_ibm = json["skins"][0]["inverseBindMatrices"].as_u64().unwrap() as usize;
+    let ibm_at = accessor_offset(&json, skin_ibm);
+    let float = |bin: &[u8], at: usize| f32::from_le_bytes(bin[at..at + 4].try_into().unwrap());
+
+    // Centimetres under a 0.01 node.
+    let (mut cm, mut cm_bin) = (json.clone(), bin.clone());
+    for j in 0..nj {
+        if let Some(t) = cm["nodes"][j]["translation"].as_array_mut() {
+            for v in t {
+                *v = serde_json::json!(v.as_f64().unwrap() * 100.0);
+            }
+        }
+        for col in 0..4 {
+            for row in 0..3 {
+                let at = ibm_at + (j * 16 + col * 4 + row) * 4;
+                let v = float(&cm_bin, at) * 100.0;
+                cm_bin[at..at + 4].copy_from_slice(&v.to_le_bytes());
+            }
+        }
+    }
+    let armature = cm["nodes"].as_array().unwrap().len();
+    cm["nodes"].as_array_mut().unwrap().push(
+        serde_json::json!({"name": "Armature", "scale": [0.01, 0.01, 0.01], "children": [0]}),
+    );
+    let scene = cm["scenes"][0]["nodes"].as_array_mut().unwrap();
+    scene[0] = serde_json::json!(armature);
+    let cm_path = dir.join("centimetres.glb");
+    std::fs::write(&cm_path, glb_bytes(&cm, &cm_bin)).unwrap();
+    let options = CharacterOptions::default();
+    let target = read_character(&cm_path, &options).unwrap();
+    let source = Character::detect("fixture", m.skeleton().clone()).unwrap();
+    assert!((target.hip_height() - source.hip_height()).abs() < 1e-4);
+    let mesh = read_meshes(&cm_path, &options, &target).unwrap();
+    let moved = retarget(&m, &source, &target, &RetargetOptions::default()).unwrap();
+    let look = CharacterLook::new(&target, mesh);
+    let opts = RenderOptions {
+        background: Background::Transparent,
+        show_path: false,
+        ..small(CameraPreset::Side)
+    };
+    let (w, h, a) =
+        render::render_frame(&Scene::on_character(&moved, None, &look), &moved, 33, &opts).unwrap();
+    let (_, _, b) = render::render_frame(&Scene::new(&m, None), &m, 33, &opts).unwrap();
+    let off = a
+        .chunks_exact(4)
+        .zip(b.chunks_exact(4))
+        .filter(|(x, y)| x[3].abs_diff(y[3]) > 64)
+        .count();
+    assert!(
+        off * 500 <= (w * h) as usize,
+        "{off} pixels differ in coverage"
+    );
+
+    // The body unskinned, below the hips, with the inverse of the hips'
+    // bind pose as its transform.
+    let mut rigid = json.clone();
+    let nodes = rigid["nodes"].as_array_mut().unwrap();
+    let body = nodes.iter().position(|n| n.get("skin").is_some()).unwrap();
+    nodes[body].as_object_mut().unwrap().remove("skin");
+    let hips = m.skeleton().find("Hips").unwrap();
+    let hips_ibm: Vec<f32> = (0..16)
+        .map(|k| float(&bin, ibm_at + (hips * 16 + k) * 4))
+        .collect();
+    nodes[body]["matrix"] = serde_json::json!(hips_ibm);
+    let kids = nodes[hips]["children"].as_array_mut().unwrap();
+    kids.push(serde_json::json!(body));
+    rigid["scenes"][0]["nodes"]
+        .as_array_mut()
+        .unwrap()
+        .retain(|n| n.as_u64() != Some(body as u64));
+    rigid.as_object_mut().unwrap().remove("animations");
+    let rigid_path = dir.join("rigid.glb");
+    std::fs::write(&rigid_path, glb_bytes(&rigid, &bin)).unwrap();
+    let target = read_character(&rigid_path, &options).unwrap();
+    let mesh = read_meshes(&rigid_path, &options, &target).unwrap();
+    let skin_bones = nj;
+    assert_eq!(
+        mesh.palette.len(),
+        skin_bones + 1,
+        "one bone for the fixed part"
+    );
+    let bone = mesh.palette[skin_bones];
+    assert_eq!(bone.joint, hips);
+    let rest = target.rest_world()[hips].to_mat4() * bone.joint_from_mesh;
+    let builtin = render::SkinnedMesh::builtin(m.skeleton());
+    for (p, q) in mesh.mesh.positions.iter().zip(&builtin.mesh.positions) {
+        assert!((rest.transform_point3(*p) - *q).length() < 1e-4);
+    }
+    assert!(mesh.mesh.joints.iter().all(|j| j[0] as usize == skin_bones));
+    let _ = std::fs::remove_dir_all(&dir);
+}
