@@ -419,13 +419,23 @@ pub fn viewport_ui(
     };
     let ppp = ui.ctx().pixels_per_point();
     let (w, h) = view_pixels(rect.width() * ppp, rect.height() * ppp, interacting);
-    let options = camera.render_options_at(
+    let mut options = camera.render_options_at(
         &content.scene.path,
         content.frame,
         w,
         h,
         if interacting { 1 } else { 2 },
     );
+    // A character larger or smaller than the built-in body: the orbit
+    // looks at its hips from a distance scaled with it (the preset
+    // cameras scale in the renderer).
+    if camera.orbit && content.scene.size != 1.0 {
+        options.camera_override = Some(camera.orbit_view().camera_scaled(
+            &content.scene.path,
+            content.frame,
+            content.scene.size,
+        ));
+    }
     let key = RenderKey {
         content: content.id,
         frame: content.frame,

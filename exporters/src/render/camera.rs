@@ -191,6 +191,33 @@ mod tests {
     }
 
     #[test]
+    fn cameras_scale_with_the_characters_size() {
+        let path = [Vec3::new(1.0, 0.0, 2.0), Vec3::new(1.0, 0.0, 3.0)];
+        for preset in CameraPreset::ALL {
+            assert_eq!(
+                place_scaled(preset, &path, 1, 35.0, 1.0),
+                place(preset, &path, 1, 35.0)
+            );
+        }
+        let one = place(CameraPreset::Follow, &path, 1, 35.0);
+        let two = place_scaled(CameraPreset::Follow, &path, 1, 35.0, 2.0);
+        assert!((two.target.y - 2.0 * one.target.y).abs() < 1e-5);
+        let d = |c: &Camera| (c.eye - c.target).length();
+        assert!((d(&two) - 2.0 * d(&one)).abs() < 1e-4);
+        let orbit = Orbit {
+            yaw_deg: 30.0,
+            pitch_deg: 10.0,
+            distance: 4.0,
+            pan: Vec3::ZERO,
+            focal_mm: 35.0,
+        };
+        assert_eq!(orbit.camera_scaled(&path, 0, 1.0), orbit.camera(&path, 0));
+        let big = orbit.camera_scaled(&path, 0, 3.0);
+        assert!((big.target.y - 3.0 * ORBIT_TARGET_HEIGHT).abs() < 1e-5);
+        assert!((d(&big) - 12.0).abs() < 1e-4);
+    }
+
+    #[test]
     fn presets_parse() {
         for p in CameraPreset::ALL {
             assert_eq!(CameraPreset::parse(p.name()), Some(p));
