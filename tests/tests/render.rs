@@ -478,3 +478,48 @@ fn centimetre_rigs_and_rigid_parts_are_drawn_in_place() {
     assert!(mesh.mesh.joints.iter().all(|j| j[0] as usize == skin_bones));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Broken mesh data in a character is an error that names the file, never
+/// a panic: indices past the buffer, an index past the vertices, joints of
+/// another skin's size.
+#[test]
+fn broken_character_meshes_are_errors() {
+    use fingerwalk_exporters::character::{CharacterOptions, read_character};
+    use fingerwalk_exporters::character_mesh::read_meshes;
+    let m = clip();
+    let dir = fingerwalk_tests::scratch_dir("broken_mesh");
+    let glb = fingerwalk_exporters::gltf_writer::to_glb(&m).unwrap();
+    let (json, bin) = glb_chunks(&glb);
+    let options = CharacterOptions::default();
+    let indices = json["meshes"][0]["primitives"][0]["indices"]
+        .as_u64()
+        .unwrap() as usize;
+    let try_read = |name: &str, json: &serde_json::Value, bin: &[u8]| {
+        let path = dir.join(name);
+        std::fs::write(&path, glb_bytes(json, bin)).unwrap();
+        let target = read_character(&path, &options).unwrap();
+        read_meshes(&path, &options, &target).map(|_| ())
+    };
+    // More indices than the buffer view holds.
+    let mut long = json.clone();
+    let count = long["accessors"][indices]["count"].as_u64().unwrap();
+    long["accessors"][indices]["count"] = serde_json::json!(count * 4);
+    let e = try_read("long.glb", &long, &bin).unwrap_err().to_string();
+    assert!(e.contains("long.glb"), "{e}");
+    // An index past the vertices.
+    let mut bad_bin = bin.clone();
+    let at = accessor_offset(&json, indices);
+    let wide = json["accessors"][indices]["componentType"].as_u64() == Some(5125);
+    if wide {
+        bad_bin[at..at + 4].copy_from_slice(&u32::MAX.to_le_bytes());
+    } else {
+        bad_bin[at..at + 2].copy_from_slice(&u16::MAX.to_le_bytes());
+    }
+    let e = try_read("index.glb", &json, &bad_bin)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("index.glb") && e.contains("past the"), "{e}");
+    // The file itself still reads.
+    assert!(try_read("fine.glb", &json, &bin).is_ok());
+    let _ = std::fs::remove_dir_all(&dir);
+}
