@@ -92,6 +92,7 @@ fn a_character_from_the_menu_is_drawn_and_exported_onto() {
         .expect("write the character");
     let mut h = synthesized(walk(3.0));
     renders_after(&mut h, "the built-in body's render");
+    let builtin_ms = h.state().rt.viewport.last_render_ms;
     let model_joints = h.state().shown_take().expect("a take").1.skeleton().len();
 
     choose(&mut h, &character);
@@ -108,7 +109,11 @@ fn a_character_from_the_menu_is_drawn_and_exported_onto() {
     assert_ne!(motion.skeleton().len(), model_joints);
     assert_eq!(scene.mesh().mesh.indices, loaded.look.mesh.mesh.indices);
     renders_after(&mut h, "the character's render");
-    assert!(h.state().rt.viewport.last_render_ms.is_some());
+    let character_ms = h.state().rt.viewport.last_render_ms;
+    assert!(character_ms.is_some());
+    eprintln!(
+        "viewport render: built-in body {builtin_ms:?} ms, the character {character_ms:?} ms"
+    );
 
     // The export writes the take into a copy of the character's file.
     let out = dir.join("on_tall.glb");
