@@ -10,7 +10,7 @@ use common::editor::{export_through_dialog, scratch, status_text, step_until, sy
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use fingerwalk::editor::EditorApp;
-use fingerwalk::editor::commands::{CharacterChoice, Command};
+use fingerwalk::editor::commands::{CharacterChoice, Command, Toggle};
 use fingerwalk_core::{Joint, Motion, Skeleton, bvh};
 
 /// The tests' walking fixture on a taller rig (every offset 1.15 times):
@@ -102,6 +102,7 @@ fn a_character_from_the_menu_is_drawn_and_exported_onto() {
     assert!(app.rt.character_dialog.is_none(), "the dialog closes");
     let loaded = app.rt.character.as_ref().expect("the character is kept");
     let (scene, motion) = app.shown_take().expect("a take");
+    let joints = loaded.character.skeleton().len();
     // The viewport's take is the retargeted one, drawn with the
     // character's own (skinned) mesh.
     assert_eq!(motion.skeleton().len(), loaded.character.skeleton().len());
@@ -114,6 +115,19 @@ fn a_character_from_the_menu_is_drawn_and_exported_onto() {
     eprintln!(
         "viewport render: built-in body {builtin_ms:?} ms, the character {character_ms:?} ms"
     );
+
+    // The walk-cycle preview plays on the character too.
+    let ctx = h.ctx.clone();
+    h.state_mut()
+        .apply(&ctx, Command::Set(Toggle::PlayLoop, true));
+    step_until(&mut h, "the loop preview", |a| {
+        a.rt.looping.preview.is_some()
+    });
+    let preview = h.state().rt.looping.preview.as_ref().unwrap();
+    assert_eq!(preview.motion.skeleton().len(), joints);
+    h.state_mut()
+        .apply(&ctx, Command::Set(Toggle::PlayLoop, false));
+    h.step();
 
     // The export writes the take into a copy of the character's file.
     let out = dir.join("on_tall.glb");

@@ -405,7 +405,8 @@ impl EditorApp {
                 }
             },
         }
-        // The take again, on the new body.
+        // The take (and the loop preview) again, on the new body.
+        self.rt.looping.preview = None;
         if let Some(t) = self.rt.take.take() {
             self.show_take(t.motion);
         }
@@ -415,7 +416,9 @@ impl EditorApp {
     pub(super) fn refresh_loop(&mut self) {
         let rt = &mut self.rt;
         let take = rt.take.as_ref().filter(|_| rt.recording.is_none());
-        rt.looping.refresh(take.map(|t| (t.content_id, &t.motion)));
+        let character = rt.character.as_deref();
+        rt.looping
+            .refresh(take.map(|t| (t.content_id, &t.motion)), character);
     }
 
     /// Asks for the whole take when it changed (and no drag is going on),

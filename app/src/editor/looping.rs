@@ -8,6 +8,7 @@ use std::sync::Arc;
 use fingerwalk_core::cycle::{RootMode, Window};
 use fingerwalk_exporters::render::Scene;
 
+use super::character::LoadedCharacter;
 use super::loop_region::{self, LoopPreview};
 use super::synth_worker::TakeMotion;
 
@@ -82,8 +83,13 @@ impl LoopState {
     }
 
     /// Brings the windows, the region and the preview up to date with the
-    /// synthesized take (None while there is none, or while recording).
-    pub fn refresh(&mut self, take: Option<(u64, &TakeMotion)>) {
+    /// synthesized take (None while there is none, or while recording);
+    /// the preview is drawn on `character` when there is one.
+    pub fn refresh(
+        &mut self,
+        take: Option<(u64, &TakeMotion)>,
+        character: Option<&LoadedCharacter>,
+    ) {
         let Some((content_id, take)) = take else {
             return;
         };
@@ -116,10 +122,23 @@ impl LoopState {
         match LoopPreview::new(&take.cleaned, &take.contacts, region, self.root_mode) {
             Ok(preview) => {
                 self.counter += 1;
-                let scene = Arc::new(Scene::new(&preview.motion, Some(&preview.contacts)));
+                // On the character: the preview retargeted (the built-in
+                // body if that fails).
+                let on_character = character.and_then(|c| {
+                    c.retarget(&preview.motion, &preview.contacts)
+                        .ok()
+                        .map(|m| {
+                            let scene = Scene::on_character(&m, Some(&preview.contacts), &c.look);
+                            (m, scene)
+                        })
+                });
+                let (motion, scene) = on_character.unwrap_or_else(|| {
+                    let scene = Scene::new(&preview.motion, Some(&preview.contacts));
+                    (preview.motion.clone(), scene)
+                });
                 self.preview = Some(PreviewView {
-                    motion: Arc::new(preview.motion.clone()),
-                    scene,
+                    motion: Arc::new(motion),
+                    scene: Arc::new(scene),
                     content_id: 3_000_000 + self.counter,
                     preview,
                 });
