@@ -82,7 +82,24 @@ pub fn project_with(m: &Mat4, p: Vec3, width: u32, height: u32) -> Option<(f32, 
 /// Places a preset camera for frame `frame` of a take whose character
 /// origins (hips on the floor) are `path`.
 pub fn place(preset: CameraPreset, path: &[Vec3], frame: usize, focal_mm: f32) -> Camera {
-    let hip_height = 0.9;
+    place_scaled(preset, path, frame, focal_mm, 1.0)
+}
+
+/// [`place`] for a character `size` times the built-in body's height
+/// (heights and distances scale with it).
+pub fn place_scaled(
+    preset: CameraPreset,
+    path: &[Vec3],
+    frame: usize,
+    focal_mm: f32,
+    size: f32,
+) -> Camera {
+    let size = if size.is_finite() && size > 0.0 {
+        size
+    } else {
+        1.0
+    };
+    let hip_height = 0.9 * size;
     let at = path.get(frame).copied().unwrap_or(Vec3::ZERO);
     // Fixed views frame the whole take: its centre and extent, and its main
     // direction of travel.
@@ -107,25 +124,25 @@ pub fn place(preset: CameraPreset, path: &[Vec3], frame: usize, focal_mm: f32) -
     let extent = (max - min).length();
     // Distance that fits the extent plus a body in the horizontal field.
     let half_w = 18.0 / focal_mm.max(1.0);
-    let fit = ((extent * 0.5 + 1.5) / half_w).max(3.5);
+    let fit = ((extent * 0.5 + 1.5 * size) / half_w).max(3.5 * size);
     let target = Vec3::new(centre.x, hip_height, centre.z);
     match preset {
         CameraPreset::Follow => {
             let dir = Vec3::new(1.0, 0.35, -1.0).normalize();
             let t = Vec3::new(at.x, hip_height, at.z);
             Camera {
-                eye: t + dir * (4.0 * focal_mm / 35.0),
+                eye: t + dir * (4.0 * size * focal_mm / 35.0),
                 target: t,
                 focal_mm,
             }
         }
         CameraPreset::Side => Camera {
-            eye: target + side * fit + Vec3::Y * 0.3,
+            eye: target + side * fit + Vec3::Y * (0.3 * size),
             target,
             focal_mm,
         },
         CameraPreset::Front => Camera {
-            eye: target + travel * fit + Vec3::Y * 0.3,
+            eye: target + travel * fit + Vec3::Y * (0.3 * size),
             target,
             focal_mm,
         },
@@ -171,6 +188,33 @@ mod tests {
         cam.focal_mm = 70.0;
         let (x70, _, _) = cam.project(p, 640, 360).unwrap();
         assert!(((x70 - 320.0) / (x35 - 320.0) - 2.0).abs() < 1e-3);
+    }
+
+    #[test]
+    fn cameras_scale_with_the_characters_size() {
+        let path = [Vec3::new(1.0, 0.0, 2.0), Vec3::new(1.0, 0.0, 3.0)];
+        for preset in CameraPreset::ALL {
+            assert_eq!(
+                place_scaled(preset, &path, 1, 35.0, 1.0),
+                place(preset, &path, 1, 35.0)
+            );
+        }
+        let one = place(CameraPreset::Follow, &path, 1, 35.0);
+        let two = place_scaled(CameraPreset::Follow, &path, 1, 35.0, 2.0);
+        assert!((two.target.y - 2.0 * one.target.y).abs() < 1e-5);
+        let d = |c: &Camera| (c.eye - c.target).length();
+        assert!((d(&two) - 2.0 * d(&one)).abs() < 1e-4);
+        let orbit = Orbit {
+            yaw_deg: 30.0,
+            pitch_deg: 10.0,
+            distance: 4.0,
+            pan: Vec3::ZERO,
+            focal_mm: 35.0,
+        };
+        assert_eq!(orbit.camera_scaled(&path, 0, 1.0), orbit.camera(&path, 0));
+        let big = orbit.camera_scaled(&path, 0, 3.0);
+        assert!((big.target.y - 3.0 * ORBIT_TARGET_HEIGHT).abs() < 1e-5);
+        assert!((d(&big) - 12.0).abs() < 1e-4);
     }
 
     #[test]
@@ -221,6 +265,22 @@ impl Orbit {
     /// The camera at `frame` of a take whose character origins are `path`.
     pub fn camera(&self, path: &[Vec3], frame: usize) -> Camera {
         self.camera_around(self.target(path, frame))
+    }
+
+    /// [`Self::camera`] for a character `size` times the built-in body's
+    /// height: the target at its hips, the distance scaled.
+    pub fn camera_scaled(&self, path: &[Vec3], frame: usize, size: f32) -> Camera {
+        let size = if size.is_finite() && size > 0.0 {
+            size
+        } else {
+            1.0
+        };
+        let target = self.target(path, frame) + Vec3::Y * (ORBIT_TARGET_HEIGHT * (size - 1.0));
+        Self {
+            distance: self.distance * size,
+            ..*self
+        }
+        .camera_around(target)
     }
 
     /// The camera looking at `target` (pitch and distance clamped).
