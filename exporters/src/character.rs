@@ -7,6 +7,10 @@
 //! `Armature` node, often scaled by 100 for centimetre rigs): their
 //! transform is folded into the root joint (a uniform scale into every
 //! offset), so the rig is in metres and world space as the motion is.
+//! Nodes that are not joints but lie between two joints (a grouping or
+//! offset node inside the rig, possibly carrying a mesh) are joints of the
+//! skeleton too ([`crate::gltf_reader::skin_joint_set`]): they hold their
+//! rest pose, and what hangs below them moves with the joint above.
 
 use std::path::Path;
 
@@ -189,11 +193,11 @@ pub(crate) fn skin_of(
     };
     let nodes: Vec<gltf::Node> = doc.nodes().collect();
     let parent = crate::gltf_reader::node_parents(&nodes)?;
-    let joint_set: Vec<usize> = skin.joints().map(|j| j.index()).collect();
-    let mut in_set = vec![false; nodes.len()];
-    for &j in &joint_set {
-        in_set[j] = true;
-    }
+    // The skin's joints and the nodes between them (they hold their rest
+    // pose, as unmapped joints do).
+    let skin_joints: Vec<usize> = skin.joints().map(|j| j.index()).collect();
+    let in_set = crate::gltf_reader::skin_joint_set(&parent, &skin_joints);
+    let joint_set: Vec<usize> = (0..nodes.len()).filter(|&n| in_set[n]).collect();
     let roots: Vec<usize> = joint_set
         .iter()
         .copied()

@@ -1,8 +1,9 @@
 //! A retargeted motion written into the user's own `.glb`: the file's
 //! JSON and binary chunk are kept as they are (meshes, skins, materials,
 //! textures, every node) and one animation is written in place of the
-//! file's animations, with a channel per joint of the chosen skin (rotation
-//! for every joint, translation for the joints the motion moves), its data
+//! file's animations, with a channel per joint of the chosen skin's
+//! skeleton (its joints and the nodes between them; rotation for every
+//! joint, translation for the joints the motion moves), its data
 //! appended to the binary chunk. Joint values are turned back into each
 //! node's own space (the nodes above the root joint and their scale, see
 //! [`crate::character`]).

@@ -173,6 +173,38 @@ pub(crate) fn node_parents(nodes: &[gltf::Node]) -> Result<Vec<Option<usize>>, S
     Ok(parent)
 }
 
+/// Which nodes are joints of the skeleton of a skin whose joints are
+/// `joints`: the joints, and the nodes that are not joints but lie between
+/// a joint and a joint above it (a grouping or offset node inside the
+/// rig), so that the skeleton is one connected tree; by node index.
+pub(crate) fn skin_joint_set(parent: &[Option<usize>], joints: &[usize]) -> Vec<bool> {
+    let mut in_set = vec![false; parent.len()];
+    for &j in joints {
+        if let Some(slot) = in_set.get_mut(j) {
+            *slot = true;
+        }
+    }
+    let is_joint = in_set.clone();
+    let mut between = Vec::new();
+    for &j in joints {
+        between.clear();
+        let mut p = parent.get(j).copied().flatten();
+        // At most one step a node: a cycle (refused later) ends the walk.
+        for _ in 0..parent.len() {
+            let Some(n) = p else { break };
+            if is_joint[n] {
+                for &b in &between {
+                    in_set[b] = true;
+                }
+                break;
+            }
+            between.push(n);
+            p = parent[n];
+        }
+    }
+    in_set
+}
+
 /// The joints (`in_set`, by node) below `root`, depth first, parents
 /// before children: the order and the joint index of each node.
 pub(crate) fn joints_depth_first(
@@ -203,23 +235,20 @@ pub(crate) fn joints_depth_first(
 fn from_document(doc: &gltf::Document, buffers: &[Vec<u8>], name: &str) -> Result<Motion, String> {
     let nodes: Vec<gltf::Node> = doc.nodes().collect();
     let parent = node_parents(&nodes)?;
-    // Joint set: the first skin's joints, else every node without a mesh.
-    let joint_set: Vec<usize> = match doc.skins().next() {
-        Some(skin) => skin.joints().map(|j| j.index()).collect(),
-        None => nodes
-            .iter()
-            .filter(|n| n.mesh().is_none())
-            .map(|n| n.index())
-            .collect(),
+    // Joint set: the first skin's joints (and the nodes between them),
+    // else every node without a mesh. Membership and, later, joint index
+    // by node: tables, not list searches, so that a file with many nodes
+    // is not quadratic.
+    let in_set: Vec<bool> = match doc.skins().next() {
+        Some(skin) => {
+            let joints: Vec<usize> = skin.joints().map(|j| j.index()).collect();
+            skin_joint_set(&parent, &joints)
+        }
+        None => nodes.iter().map(|n| n.mesh().is_none()).collect(),
     };
+    let joint_set: Vec<usize> = (0..nodes.len()).filter(|&n| in_set[n]).collect();
     if joint_set.is_empty() {
         return Err("no joints (no skin and no nodes)".into());
-    }
-    // Membership and, later, joint index by node: tables, not list searches,
-    // so that a file with many nodes is not quadratic.
-    let mut in_set = vec![false; nodes.len()];
-    for &j in &joint_set {
-        in_set[j] = true;
     }
     // Topological order: depth first from the root of the joint set.
     let roots: Vec<usize> = joint_set

@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
+pub mod character_rig;
 pub mod clients;
 pub mod pad;
 

@@ -196,7 +196,8 @@ fn worst_length_change(out: &Motion, target: &Character) -> f32 {
     let rest: Vec<Vec3> = target.rest_world().iter().map(|w| w.translation).collect();
     let p = out.world_positions();
     let nj = sk.len();
-    let hips = target.map().get(Humanoid::Hips).unwrap();
+    // The joint that travels: the hips, or the joint that carries them.
+    let hips = fingerwalk_core::retarget::transfer::travel_joint(target);
     let detached = fingerwalk_core::retarget::transfer::detached_bones(target);
     let mut worst = 0f32;
     for f in 0..out.frame_count() {
@@ -637,4 +638,152 @@ fn vrm_humanoid_maps_are_read_and_facing_does_not_matter() {
         );
         assert!(worst_length_change(&out, &target) < 1e-5);
     }
+}
+
+/// `motion` (retargeted onto the character file `character`, skin `skin`)
+/// written into a copy of it at `out`, then read back node by node: every
+/// joint where fingerwalk's own FK puts it (1e-4 m), and each of `meshes`
+/// (nodes that are no joints, or joints that the map leaves out) walking
+/// along: over the take it travels as the hips do (within a third of the
+/// hips' travel), so none is left behind at the start. `rigid`: meshes
+/// that hang on the hips' carrier, whose distance to the hips must not
+/// change (1 mm). Returns the hips' travel, metres.
+fn meshes_walk_along(
+    character: &std::path::Path,
+    skin: Option<usize>,
+    motion: &Motion,
+    out: &std::path::Path,
+    meshes: &[&str],
+    rigid: &[&str],
+) -> f32 {
+    use fingerwalk_tests::character_rig::node_world_positions;
+    fingerwalk_exporters::character_glb::write(character, skin, motion, out).unwrap();
+    let n = motion.frame_count();
+    let keys: Vec<usize> = (0..n).step_by(10).chain([n - 1]).collect();
+    let nodes = node_world_positions(out, &keys);
+    let nj = motion.skeleton().len();
+    let own = motion.world_positions();
+    let mut worst = 0f32;
+    for (i, &k) in keys.iter().enumerate() {
+        for (j, joint) in motion.skeleton().joints().iter().enumerate() {
+            let d = own[k * nj + j].distance(nodes[i][&joint.name]);
+            worst = worst.max(d);
+        }
+    }
+    assert!(
+        worst < 1e-4,
+        "a joint node is {worst} m from fingerwalk's FK"
+    );
+    let hips = motion.skeleton().find("Hips").unwrap();
+    let hips_name = &motion.skeleton().joints()[hips].name;
+    let flat = |v: Vec3| Vec3::new(v.x, 0.0, v.z);
+    let (first, last) = (&nodes[0], &nodes[keys.len() - 1]);
+    let travel = flat(last[hips_name] - first[hips_name]);
+    for name in meshes {
+        let moved = flat(last[*name] - first[*name]);
+        assert!(
+            moved.distance(travel) < travel.length() / 3.0,
+            "{name} moved {moved} over the take, the hips {travel}"
+        );
+    }
+    for name in rigid {
+        let d0 = first[*name].distance(first[hips_name]);
+        for (i, frame) in nodes.iter().enumerate() {
+            let d = frame[*name].distance(frame[hips_name]);
+            assert!(
+                (d - d0).abs() < 1e-3,
+                "key {}: {name} is {d} m from the hips, {d0} m at the start",
+                keys[i]
+            );
+        }
+    }
+    travel.length()
+}
+
+/// A rig with a `Body` joint between the root and the hips that carries
+/// the legs and a mesh, a node between two joints that is no joint (turned,
+/// moved, with a mesh) and a mesh on a group node below the head
+/// (`character_rig::odd_rig`): read as a character (the node between the
+/// joints is a joint of its skeleton, holding its rest pose), a synthesized
+/// walk on it moves every mesh along and the Body with the hips.
+#[test]
+fn meshes_on_nodes_between_and_below_joints_walk_along() {
+    use fingerwalk_exporters::character::{CharacterOptions, read_character};
+    use fingerwalk_tests::character_rig::{ODD_RIG_MESHES, odd_rig};
+    let dir = fingerwalk_tests::scratch_dir("retarget-odd-rig");
+    let rig = odd_rig(&dir);
+    let target = read_character(&rig, &CharacterOptions::default()).unwrap();
+    let sk = target.skeleton();
+    let so = sk.find("SpineOffset").expect("the node between joints");
+    assert_eq!(sk.parent(so), sk.find("Spine"));
+    assert_eq!(sk.parent(sk.find("Chest").unwrap()), Some(so));
+    let (src, contacts) = synthesized_walk();
+    let source = Character::detect("model", src.skeleton().clone()).unwrap();
+    let options = RetargetOptions {
+        foot_ik: true,
+        contacts: Some(contacts),
+    };
+    let out = retarget(&src, &source, &target, &options).unwrap();
+    let travel = meshes_walk_along(
+        &rig,
+        None,
+        &out,
+        &dir.join("walk_on_odd_rig.glb"),
+        &ODD_RIG_MESHES,
+        &["PelvisBox", "Body"],
+    );
+    assert!(travel > 2.0, "the hips travel only {travel} m");
+    // fingerwalk reads its own output back, the node between joints too.
+    let back =
+        fingerwalk_exporters::gltf_reader::read_file(&dir.join("walk_on_odd_rig.glb")).unwrap();
+    assert_eq!(back.frame_count(), out.frame_count());
+    assert!(back.skeleton().find("SpineOffset").is_some());
+}
+
+/// RobotExpressive's torso meshes (`Torso_2`, `Torso_3`, on the node
+/// `Torso` under the joint `Body`, which carries the hips and the legs)
+/// walk with the rest of it; so does every other mesh of the file.
+/// Skips without the data.
+#[test]
+fn robot_expressive_meshes_walk_along() {
+    use fingerwalk_exporters::character::{CharacterOptions, read_character};
+    let Some(robot) = fingerwalk_tests::robot_expressive("robot_expressive_meshes_walk_along")
+    else {
+        return;
+    };
+    let map = fingerwalk_tests::workspace_root().join("samples/robot_expressive.map.json");
+    let options = CharacterOptions {
+        map: Some(&map),
+        skin: Some(0),
+    };
+    let target = read_character(&robot, &options).unwrap();
+    let (src, contacts) = synthesized_walk();
+    let source = Character::detect("model", src.skeleton().clone()).unwrap();
+    let options = RetargetOptions {
+        foot_ik: true,
+        contacts: Some(contacts),
+    };
+    let out = retarget(&src, &source, &target, &options).unwrap();
+    // Every node with a mesh that is not skinned (the hands' skinned
+    // meshes sit on nodes outside the rig, which do not move).
+    let (json, _) = fingerwalk_tests::character_rig::glb_chunks(&std::fs::read(&robot).unwrap());
+    let meshes: Vec<String> = json["nodes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|n| n.get("mesh").is_some() && n.get("skin").is_none())
+        .filter_map(|n| n["name"].as_str().map(str::to_owned))
+        .collect();
+    assert!(meshes.iter().any(|m| m == "Torso_2"), "{meshes:?}");
+    let meshes: Vec<&str> = meshes.iter().map(String::as_str).collect();
+    let dir = fingerwalk_tests::scratch_dir("retarget-robot-meshes");
+    let travel = meshes_walk_along(
+        &robot,
+        Some(0),
+        &out,
+        &dir.join("robot_walk.glb"),
+        &meshes,
+        &["Torso", "Torso_2", "Torso_3", "Body"],
+    );
+    assert!(travel > 2.0, "the hips travel only {travel} m");
 }

@@ -202,7 +202,8 @@ fn lower_hips(
     detached: &[Detached],
 ) {
     let sk = target.skeleton();
-    let hips = target.required(Humanoid::Hips);
+    // The hips are lowered through the joint that carries them.
+    let hips = super::transfer::travel_joint(target);
     let n = goals[0].len();
     let mut w = Vec::new();
     let mut drop = vec![0f32; n];

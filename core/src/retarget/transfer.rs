@@ -215,6 +215,45 @@ pub fn place_detached(
     }
 }
 
+/// A joint that carries the hips: the top joint strictly between the
+/// skeleton's root and the hips, when the hips hang below one (a `Body` or
+/// centre-of-gravity control that holds the pelvis mesh, the legs or the
+/// torso besides the hips). It moves rigidly with the hips, so that what
+/// hangs on it (a mesh parented to it, legs beside the hips) walks along;
+/// the joints between it and the hips keep their rest pose.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Carrier {
+    pub joint: usize,
+    /// The carrier's rest transform in the frame of the hips.
+    pub hips_from_carrier: Rigid,
+}
+
+/// The [`Carrier`] of a rig's hips, if any: None when the hips are the
+/// root or a child of the root (the root, at the ground or an `Armature`
+/// joint, stays where it is, as before).
+pub fn hips_carrier(rig: &Character) -> Option<Carrier> {
+    let sk = rig.skeleton();
+    let hips = rig.required(Humanoid::Hips);
+    let mut top = None;
+    let mut j = sk.parent(hips)?;
+    while let Some(p) = sk.parent(j) {
+        top = Some(j);
+        j = p;
+    }
+    let joint = top?;
+    let rest = rig.rest_world();
+    Some(Carrier {
+        joint,
+        hips_from_carrier: rest[hips].inverse().mul(&rest[joint]),
+    })
+}
+
+/// The joint that moves the hips through the world: the [`Carrier`], else
+/// the hips.
+pub fn travel_joint(rig: &Character) -> usize {
+    hips_carrier(rig).map_or(rig.required(Humanoid::Hips), |c| c.joint)
+}
+
 /// The transferred pose of every frame of `motion` (on `source`) on
 /// `target`, before any foot IK.
 pub fn transfer(
@@ -250,6 +289,7 @@ pub fn transfer(
     let travel = Travel::new(source, target);
     let offsets: Vec<Vec3> = tsk.joints().iter().map(|j| j.offset).collect();
     let detached = detached_bones(target);
+    let carrier = hips_carrier(target);
 
     let frames = motion.frame_count();
     let mut pose = Pose {
@@ -259,22 +299,40 @@ pub fn transfer(
     };
     let mut world_s: Vec<Rigid> = Vec::new();
     let mut world_t: Vec<Rigid> = Vec::with_capacity(nj);
+    let world_rotation = |d: &BonePair, world_s: &[Rigid]| {
+        let delta = world_s[d.source].rotation * d.source_rest_inv;
+        (delta * d.target_rest).normalize()
+    };
     for f in 0..frames {
         motion.world_transforms(f, &mut world_s);
         world_t.clear();
         for j in 0..nj {
             let parent = tsk.parent(j).map(|p| world_t[p]);
             let parent_rot = parent.map_or(Quat::IDENTITY, |p| p.rotation);
+            if let Some(c) = carrier.filter(|c| c.joint == j)
+                && let Some(d) = &driver[hips_t]
+            {
+                // Where the hips go, carried rigidly.
+                let hips = Rigid::new(
+                    world_rotation(d, &world_s),
+                    travel.apply(world_s[hips_s].translation),
+                );
+                let world = hips.mul(&c.hips_from_carrier);
+                let local = parent.map_or(world, |p| p.inverse().mul(&world));
+                let local = Rigid::new(local.rotation.normalize(), local.translation);
+                world_t.push(parent.map_or(local, |p| p.mul(&local)));
+                pose.translations.push(local.translation);
+                pose.rotations.push(local.rotation);
+                continue;
+            }
             let rotation = match &driver[j] {
                 Some(d) => {
                     debug_assert_eq!(d.target, j);
-                    let delta = world_s[d.source].rotation * d.source_rest_inv;
-                    let world = (delta * d.target_rest).normalize();
-                    (parent_rot.conjugate() * world).normalize()
+                    (parent_rot.conjugate() * world_rotation(d, &world_s)).normalize()
                 }
                 None => target.rest_rotations()[j],
             };
-            let translation = if j == hips_t {
+            let translation = if j == hips_t && carrier.is_none() {
                 let p = travel.apply(world_s[hips_s].translation);
                 parent.map_or(p, |w| w.inverse().transform_point(p))
             } else {
