@@ -14,17 +14,23 @@ EXPECTED.json (written by tests/tests/clients.rs) holds:
       "joints": ["joint_Root", "Hips", ...],        # every joint, skeleton order
       "tolerance_m": 0.001,                         # optional, default 1 mm
       "frames": [                                   # a few frames to compare
-        {"frame": 0, "positions": {"Hips": [x, y, z], ...}},  # glTF space, metres
-        ...
-      ]
-    }
+        {"frame": 0, "positions": {"Hips": [x, y, z], ...},  # glTF space, metres
+         "objects": {"Torso_2": [x, y, z], ...}},  # optional: nodes that are
+        ...                                       # no bones (meshes, groups)
+      ],
+      "meshes": ["Torso_2", ...]                  # optional: mesh objects that
+    }                                             # must be imported
 
 It checks: exactly one armature; every joint is a bone of it; one action
 made from the clip (Blender names it "<clip>_<object>"); that action's frame
 range is [0, frame_count - 1]; and, with that action on the armature, the
 evaluated world position of each named joint (`arm.matrix_world @
 pose_bone.head`) at each listed frame is within the tolerance of the
-expected one. Blender is Z up: blender (x, y, z) = glTF (x, -z, y).
+expected one; and, where given, every listed mesh is imported as a mesh
+object, and the evaluated world position of each listed object (its
+origin, `matrix_world.translation`: a mesh or group node parented to a
+bone or to another object) is within the tolerance too. Blender is Z up:
+blender (x, y, z) = glTF (x, -z, y).
 
 Prints a report and exits 1 on any failure (2 on a usage error).
 """
@@ -150,6 +156,13 @@ def check(glb_path, expected_path):
     )
     log(f"action animates {len(animated)} bones; {len(action.fcurves)} fcurves")
 
+    mesh_objects = {o.name for o in objects if o.type == "MESH"}
+    missing_meshes = [m for m in expected.get("meshes", []) if m not in mesh_objects]
+    if missing_meshes:
+        fail(f"meshes not imported as mesh objects: {missing_meshes}")
+    elif expected.get("meshes"):
+        log(f"all {len(expected['meshes'])} listed meshes imported")
+
     # Put the clip's action on the armature, with nothing from NLA on top.
     if arm.animation_data is None:
         arm.animation_data_create()
@@ -159,6 +172,8 @@ def check(glb_path, expected_path):
 
     worst = 0.0
     compared = 0
+    worst_object = 0.0
+    compared_objects = 0
     for entry in expected["frames"]:
         frame = int(entry["frame"])
         scene.frame_set(frame)
@@ -179,6 +194,22 @@ def check(glb_path, expected_path):
                     f"({want[0]:.5f}, {want[1]:.5f}, {want[2]:.5f}) "
                     f"[glTF {tuple(round(v, 5) for v in want_gltf)}]: off by {err * 1000:.3f} mm"
                 )
+        for name, want_gltf in entry.get("objects", {}).items():
+            obj = scene.objects.get(name)
+            if obj is None:
+                fail(f"frame {frame}: no object {name!r}")
+                continue
+            got = obj.matrix_world.translation
+            want = gltf_to_blender(want_gltf)
+            err = math.dist(tuple(got), want)
+            worst_object = max(worst_object, err)
+            compared_objects += 1
+            if err > tolerance:
+                fail(
+                    f"frame {frame} object {name}: Blender world position "
+                    f"({got.x:.5f}, {got.y:.5f}, {got.z:.5f}), expected "
+                    f"({want[0]:.5f}, {want[1]:.5f}, {want[2]:.5f}): off by {err * 1000:.3f} mm"
+                )
         shown = [n for n in SHOWN if n in entry["positions"]] or list(entry["positions"])[:4]
         log(
             f"frame {frame}: "
@@ -193,6 +224,11 @@ def check(glb_path, expected_path):
         f"compared {compared} joint positions at {len(expected['frames'])} frames; "
         f"worst error {worst * 1000:.4f} mm (tolerance {tolerance * 1000:g} mm)"
     )
+    if compared_objects:
+        log(
+            f"compared {compared_objects} object positions; "
+            f"worst error {worst_object * 1000:.4f} mm (tolerance {tolerance * 1000:g} mm)"
+        )
     return failures
 
 

@@ -3,10 +3,15 @@
 // AnimationMixer, as a web page would) and prints the world position of
 // every node at the times asked for, as JSON on stdout.
 //
-//   node tools/validator/sample_three.mjs FILE.glb CLIP T1 T2 ...
+//   node tools/validator/sample_three.mjs [--meshes] [--once] FILE.glb CLIP T1 T2 ...
 //
-// The clip (by name) is played with LoopRepeat, so a time past the clip's
-// duration wraps the way a looping game or web player wraps it. Output:
+// With --meshes, mesh nodes are reported too (a character's meshes
+// parented to its bones), not only bones and groups. With --once the clip
+// plays once (LoopOnce, held at its end), so that its duration shows the
+// last key rather than the first again.
+// The clip (by name) is played with LoopRepeat (unless --once), so a time
+// past the clip's duration wraps the way a looping game or web player
+// wraps it. Output:
 //   {"clip": NAME, "duration": SECONDS, "tracks": N,
 //    "samples": [{"time": T, "positions": {"node": [x, y, z], ...}}, ...]}
 // Exit status 2 on a usage error, an unreadable file or a missing clip.
@@ -21,8 +26,14 @@ function parse(loader, data, dir) {
 }
 
 async function main(args) {
+  const flags = new Set();
+  while (args.length > 0 && (args[0] === '--meshes' || args[0] === '--once')) {
+    flags.add(args[0]);
+    args = args.slice(1);
+  }
+  const meshes = flags.has('--meshes');
   if (args.length < 3) {
-    console.error('usage: node tools/validator/sample_three.mjs FILE.glb CLIP T...');
+    console.error('usage: node tools/validator/sample_three.mjs [--meshes] [--once] FILE.glb CLIP T...');
     return 2;
   }
   const [file, clipName, ...timeArgs] = args;
@@ -45,7 +56,12 @@ async function main(args) {
   const scene = gltf.scene;
   const mixer = new THREE.AnimationMixer(scene);
   const action = mixer.clipAction(clip);
-  action.setLoop(THREE.LoopRepeat, Infinity);
+  if (flags.has('--once')) {
+    action.setLoop(THREE.LoopOnce, 1);
+    action.clampWhenFinished = true;
+  } else {
+    action.setLoop(THREE.LoopRepeat, Infinity);
+  }
   action.play();
   const nodes = [];
   scene.traverse((o) => {
@@ -58,7 +74,7 @@ async function main(args) {
     scene.updateMatrixWorld(true);
     const positions = {};
     for (const o of nodes) {
-      if (!o.name || o.isMesh || o.isSkinnedMesh) continue;
+      if (!o.name || ((o.isMesh || o.isSkinnedMesh) && !meshes)) continue;
       o.getWorldPosition(v);
       positions[o.name] = [v.x, v.y, v.z];
     }
