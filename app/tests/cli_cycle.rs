@@ -250,3 +250,153 @@ fn takes_without_a_loop_are_one_line_errors_and_no_file() {
     assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
     assert!(!out.exists());
 }
+
+/// Equal JSON, numbers within 1e-12 (a JSON number read and written
+/// again may move by its last digit).
+fn json_close(a: &serde_json::Value, b: &serde_json::Value) -> bool {
+    use serde_json::Value;
+    match (a, b) {
+        (Value::Number(x), Value::Number(y)) => {
+            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            (x - y).abs() <= 1e-12 * x.abs().max(1.0)
+        }
+        (Value::Array(x), Value::Array(y)) => {
+            x.len() == y.len() && x.iter().zip(y).all(|(x, y)| json_close(x, y))
+        }
+        (Value::Object(x), Value::Object(y)) => {
+            x.len() == y.len()
+                && x.iter()
+                    .all(|(k, v)| y.get(k).is_some_and(|w| json_close(v, w)))
+        }
+        _ => a == b,
+    }
+}
+
+/// `cycle --character`: the loop shown on a character made here
+/// (`character_rig::odd_rig`: a Body joint carrying the hips, a node
+/// between joints, meshes on nodes) written into a copy of its .glb (its
+/// meshes, skins, materials and nodes kept), still a loop: N + 1 keys, key N
+/// equal to key 0 in place and key 0 moved by the loop's travel with root
+/// motion (the `extras` say so); as .bvh, its N frames on the character's
+/// skeleton. RobotExpressive too, where the data is.
+#[test]
+fn cycle_onto_a_character() {
+    use fingerwalk_exporters::gltf_reader;
+    use fingerwalk_tests::character_rig::odd_rig;
+    let dir = scratch_dir("cli-cycle-character");
+    let rig = odd_rig(&dir);
+    let mut characters = vec![(rig.clone(), vec![])];
+    if let Some(robot) = fingerwalk_tests::robot_expressive("cycle_onto_a_character") {
+        let map = fingerwalk_tests::workspace_root().join("samples/robot_expressive.map.json");
+        characters.push((
+            robot,
+            vec![
+                "--skin".to_string(),
+                "0".into(),
+                "--map".into(),
+                s(&map).into(),
+            ],
+        ));
+    }
+    for (character, extra) in &characters {
+        for mode in ["--in-place", "--root-motion"] {
+            let out = dir.join(format!("loop{mode}.glb"));
+            let mut args = vec![
+                "cycle",
+                "samples/walk.fwalk.json",
+                mode,
+                "--character",
+                s(character),
+                "-o",
+                s(&out),
+            ];
+            args.extend(extra.iter().map(String::as_str));
+            let report = assert_ok("cycle --character", &fw(&args));
+            assert!(report.contains("seam after closing"), "{report}");
+            let (doc, orig) = (glb_json(&out), glb_json(character));
+            for key in ["meshes", "skins", "materials", "nodes"] {
+                assert!(json_close(&doc[key], &orig[key]), "{key} changed");
+            }
+            let anims = doc["animations"].as_array().unwrap();
+            assert_eq!(anims.len(), 1);
+            assert_eq!(anims[0]["name"], "walk_loop");
+            let extras = &anims[0]["extras"];
+            assert_eq!(extras["loop"], true, "{extras}");
+            let n = extras["frames"].as_u64().unwrap() as usize;
+            let back = gltf_reader::read_file(&out).unwrap();
+            assert_eq!(back.frame_count(), n + 1);
+            // Key N is key 0, moved by the travel per repeat.
+            let turn = extras["turn_rad"].as_f64().unwrap() as f32;
+            let travel: Vec<f32> = extras["travel_m"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_f64().unwrap() as f32)
+                .collect();
+            let (rot, shift) = if mode == "--in-place" {
+                assert_eq!(extras["root_mode"], "in_place");
+                (fingerwalk_core::Quat::IDENTITY, fingerwalk_core::Vec3::ZERO)
+            } else {
+                assert_eq!(extras["root_mode"], "root_motion");
+                let shift = fingerwalk_core::Vec3::from_slice(&travel);
+                assert!(shift.length() > 0.3, "a repeat moves only {shift}");
+                (fingerwalk_core::Quat::from_rotation_y(turn), shift)
+            };
+            // World positions in the file (the nodes above the rig too).
+            // Joints that stand still (a root at the ground, pole targets)
+            // stay; the others repeat moved.
+            let keys: Vec<usize> = (0..=n).collect();
+            let w = fingerwalk_tests::character_rig::node_world_positions(&out, &keys);
+            let mut worst = 0f32;
+            for joint in back.skeleton().joints() {
+                let p = |k: usize| w[k][&joint.name];
+                let still = (1..n).all(|k| p(k).distance(p(0)) < 1e-6);
+                let want = if still { p(0) } else { rot * p(0) + shift };
+                worst = worst.max(want.distance(p(n)));
+            }
+            assert!(worst < 1e-4, "{mode}: key N is {worst} m off key 0 moved");
+            // No jump into key N: the seam's step is like the others.
+            let step = |f: usize| {
+                back.skeleton()
+                    .joints()
+                    .iter()
+                    .map(|j| w[f][&j.name].distance(w[f + 1][&j.name]))
+                    .fold(0f32, f32::max)
+            };
+            let interior = (0..n - 1).map(step).fold(0f32, f32::max);
+            let seam = step(n - 1);
+            assert!(
+                seam <= 1.5 * interior,
+                "{mode}: the step into key N is {seam} m, the largest other {interior} m"
+            );
+        }
+        // BVH: the loop's N frames on the character's skeleton.
+        let bvh = dir.join("loop.bvh");
+        let mut args = vec![
+            "cycle",
+            "samples/walk.fwalk.json",
+            "--character",
+            s(character),
+            "-o",
+            s(&bvh),
+        ];
+        args.extend(extra.iter().map(String::as_str));
+        assert_ok("cycle --character to bvh", &fw(&args));
+        let m = fingerwalk_core::bvh::read_file(&bvh, Default::default()).unwrap();
+        assert!(m.skeleton().find("Hips").is_some());
+        if character == &rig {
+            assert!(m.skeleton().find("SpineOffset").is_some());
+        }
+    }
+    // --map needs --character.
+    let out = dir.join("no.glb");
+    let o = fw(&[
+        "cycle",
+        "samples/walk.fwalk.json",
+        "--map",
+        "x.json",
+        "-o",
+        s(&out),
+    ]);
+    assert!(!o.status.success() && !out.exists(), "{}", text(&o.stderr));
+}

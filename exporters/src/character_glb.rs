@@ -14,6 +14,7 @@ use fingerwalk_core::{Motion, Quat, Vec3, atomic};
 use serde_json::{Value, json};
 
 use crate::character::skin_of;
+use crate::gltf_writer::LoopInfo;
 use crate::{Error, Result, gltf_reader};
 
 fn bad(path: &Path, message: impl Into<String>) -> Error {
@@ -53,6 +54,19 @@ fn chunks(bytes: &[u8]) -> std::result::Result<(&[u8], Option<&[u8]>), String> {
 /// [`crate::character::read_character`] read it) into a copy of
 /// `character` at `out`, atomically.
 pub fn write(character: &Path, skin: Option<usize>, motion: &Motion, out: &Path) -> Result<()> {
+    write_with(character, skin, motion, None, out)
+}
+
+/// [`write`], the animation marked as a loop when `loop_info` is given (a
+/// walk cycle's N + 1 keys, its `extras` as
+/// [`crate::gltf_writer::LoopInfo`] writes them).
+pub fn write_with(
+    character: &Path,
+    skin: Option<usize>,
+    motion: &Motion,
+    loop_info: Option<&LoopInfo>,
+    out: &Path,
+) -> Result<()> {
     let bytes = std::fs::read(character).map_err(|source| Error::Io {
         path: character.to_path_buf(),
         source,
@@ -192,8 +206,11 @@ pub fn write(character: &Path, skin: Option<usize>, motion: &Motion, out: &Path)
         }
     }
     root["buffers"][0]["byteLength"] = json!(bin.len());
-    root["animations"] =
-        json!([{"name": motion.name(), "samplers": samplers, "channels": channels}]);
+    let mut animation = json!({"name": motion.name(), "samplers": samplers, "channels": channels});
+    if let Some(info) = loop_info {
+        animation["extras"] = info.value();
+    }
+    root["animations"] = json!([animation]);
     let json = serde_json::to_vec(&root)?;
     let json_len = json.len().next_multiple_of(4);
     let total = 12 + 8 + json_len + 8 + bin.len();

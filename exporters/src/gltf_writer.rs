@@ -82,16 +82,19 @@ pub struct LoopInfo {
 impl LoopInfo {
     /// `{"loop": true, "frames": N, "fps": F, "root_mode": ..., ...}`,
     /// keys sorted (deterministic bytes).
-    fn extras(&self) -> json::extras::Extras {
-        let value = serde_json::json!({
+    pub fn value(&self) -> serde_json::Value {
+        serde_json::json!({
             "loop": true,
             "frames": self.frames,
             "fps": self.fps,
             "root_mode": self.root_mode,
             "travel_m": self.travel_m,
             "turn_rad": self.turn_rad,
-        });
-        serde_json::value::to_raw_value(&value).ok()
+        })
+    }
+
+    fn extras(&self) -> json::extras::Extras {
+        serde_json::value::to_raw_value(&self.value()).ok()
     }
 }
 

@@ -1,7 +1,9 @@
 //! `fingerwalk cycle IN(.fwalk.json|.bvh) -o OUT(.glb|.gltf|.bvh)
-//! [--strides N] [--at SECONDS] [--in-place|--root-motion] [--fps F]`:
-//! a seamless walk cycle cut from a take (a session, synthesized, or
-//! mocap), written as a loop (see `fingerwalk_core::cycle`).
+//! [--strides N] [--at SECONDS] [--in-place|--root-motion] [--fps F]
+//! [--character CHAR [--map MAP] [--skin N]]`: a seamless walk cycle cut
+//! from a take (a session, synthesized, or mocap), written as a loop (see
+//! `fingerwalk_core::cycle`), on the user's character as `synth
+//! --character` shows a take (`fingerwalk_core::retarget::retarget_cycle`).
 //!
 //! Prints the window chosen, the seam before and after closing, the
 //! cycle's speed and cadence. A take with no loop in it (standing only, no
@@ -25,6 +27,8 @@ pub struct Args<'a> {
     pub root_motion: bool,
     pub fps: Option<f32>,
     pub model: Option<&'a Path>,
+    /// Show the loop on this character.
+    pub character: Option<super::retarget::Target<'a>>,
 }
 
 pub fn run(a: Args<'_>) -> anyhow::Result<()> {
@@ -48,6 +52,11 @@ pub fn run(a: Args<'_>) -> anyhow::Result<()> {
         }),
         ..Default::default()
     };
+    // The character is read before the synthesis: a bad one fails fast.
+    if let Some(t) = &a.character {
+        export::refuse_overwriting_input(t.character, a.output)?;
+    }
+    let character = a.character.map(|t| t.load()).transpose()?;
     let named = |e: &dyn std::fmt::Display| anyhow::anyhow!("{}: {e}", a.input.display());
     // A BVH's contacts are detected on it; a session's are its own.
     let cycle = if FileKind::from_path(a.input) == Some(FileKind::Bvh) {
@@ -62,7 +71,19 @@ pub fn run(a: Args<'_>) -> anyhow::Result<()> {
         let take = Take::synthesized(&result.raw, &result.cleaned, Some(&contacts));
         make_cycle(&take, &options).map_err(|e| named(&e))?
     };
-    let written = write_cycle(&cycle, a.output, &options)?;
+    let (cycle, written) = match (&a.character, &character) {
+        (Some(t), Some(rig)) => {
+            // The loop is cut on the take's own skeleton, then shown on the
+            // character (its feet held through the loop's contacts).
+            let cycle = super::retarget::cycle_onto_character(&cycle, rig)?;
+            let written = t.write_cycle(&cycle, a.output, &options)?;
+            (cycle, written)
+        }
+        _ => {
+            let written = write_cycle(&cycle, a.output, &options)?;
+            (cycle, written)
+        }
+    };
     print_report(&cycle);
     eprintln!(
         "wrote {written}: a loop of {} frames, {:.3} s, {}",

@@ -31,6 +31,32 @@ pub struct Cli {
     pub command: Option<Command>,
 }
 
+/// `--character CHAR [--map MAP] [--skin N]` of `synth` and `cycle`.
+#[derive(clap::Args, Debug)]
+pub struct CharacterArgs {
+    /// Show the take on this character (.glb, .gltf or .bvh): its
+    /// skeleton, the feet held through the take's contacts; a .glb written
+    /// as .glb keeps its meshes.
+    #[arg(long)]
+    character: Option<PathBuf>,
+    /// With --character: a bone map (JSON: humanoid bone -> node name).
+    #[arg(long, requires = "character")]
+    map: Option<PathBuf>,
+    /// With --character: which skin of a character with several.
+    #[arg(long, requires = "character")]
+    skin: Option<usize>,
+}
+
+impl CharacterArgs {
+    fn target(&self) -> Option<retarget::Target<'_>> {
+        self.character.as_deref().map(|c| retarget::Target {
+            character: c,
+            map: self.map.as_deref(),
+            skin: self.skin,
+        })
+    }
+}
+
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Opens the editor on a session (.fwalk.json), or on a new take.
@@ -78,6 +104,8 @@ pub enum Command {
         /// Model folder for a session; default: built in.
         #[arg(long)]
         model: Option<PathBuf>,
+        #[command(flatten)]
+        character: CharacterArgs,
     },
     /// Draws foot heights, speeds and the detected contacts of a BVH to a PNG.
     PlotContacts {
@@ -131,16 +159,8 @@ pub enum Command {
         /// For a folder of sessions: worker threads (default: every core).
         #[arg(long)]
         jobs: Option<usize>,
-        /// Show the take on this character (.glb, .gltf or .bvh): its
-        /// skeleton, the feet held through the session's contacts.
-        #[arg(long)]
-        character: Option<PathBuf>,
-        /// With --character: a bone map (JSON: humanoid bone -> node name).
-        #[arg(long, requires = "character")]
-        map: Option<PathBuf>,
-        /// With --character: which skin of a character with several.
-        #[arg(long, requires = "character")]
-        skin: Option<usize>,
+        #[command(flatten)]
+        character: CharacterArgs,
     },
     /// Shows a take (.bvh, .glb, .gltf) on your own humanoid character
     /// (.glb, .gltf or .bvh): .glb, .gltf (+ .bin) or .bvh out.
@@ -327,6 +347,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             root_motion,
             fps,
             model,
+            character,
         }) => cycle::run(cycle::Args {
             input: &input,
             output: &output,
@@ -335,6 +356,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             root_motion,
             fps,
             model: model.as_deref(),
+            character: character.target(),
         }),
         Some(Command::PlotContacts { input, output }) => plot_contacts::run(&input, &output),
         Some(Command::Dataset {
@@ -353,8 +375,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             format,
             jobs,
             character,
-            map,
-            skin,
         }) => synth::run(synth::Args {
             session: &session,
             output: &output,
@@ -364,11 +384,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             fps,
             format,
             jobs,
-            character: character.as_deref().map(|c| retarget::Target {
-                character: c,
-                map: map.as_deref(),
-                skin,
-            }),
+            character: character.target(),
         }),
         Some(Command::Retarget {
             input,

@@ -1,18 +1,23 @@
 //! `fingerwalk retarget IN(.bvh|.glb|.gltf) --character CHAR(.glb|.gltf|.bvh)
 //! [--map MAP.json] [--skin N] -o OUT(.glb|.gltf|.bvh) [--stats]`, and the
-//! `--character` option of `synth`: a motion shown on the user's rig
+//! `--character` option of `synth` and `cycle`: a motion shown on the user's rig
 //! ([`fingerwalk_core::retarget`]).
 
 use std::path::Path;
 use std::time::Instant;
 
 use anyhow::bail;
+use fingerwalk_core::cycle::Cycle;
 use fingerwalk_core::retarget::{self, BoneMap, Character, RetargetOptions};
 use fingerwalk_core::{FileKind, Motion, Quat, bvh};
 use fingerwalk_exporters::character::{self, CharacterOptions};
 use fingerwalk_exporters::character_glb;
-use fingerwalk_exporters::export::{ExportOptions, Format, Take, Written, write_motion};
+use fingerwalk_exporters::cycle::loop_info;
+use fingerwalk_exporters::export::{
+    ExportOptions, Format, Take, Written, write_cycle as write_loop, write_motion,
+};
 use fingerwalk_exporters::gltf_reader;
+use fingerwalk_exporters::gltf_writer::LoopInfo;
 
 use super::{export, peak_memory};
 
@@ -48,8 +53,35 @@ impl Target<'_> {
             Some(fps) => fingerwalk_core::resample::resample(motion, fps)?,
             None => motion.clone(),
         };
+        self.write_glb(&motion, None, output, options)
+    }
+
+    /// Writes a walk cycle (on this character) to `output` as a loop: into
+    /// a copy of the character's .glb when [`Self::keeps_meshes`], else as
+    /// every cycle is written. The cycle is already at `options.fps`.
+    pub fn write_cycle(
+        &self,
+        cycle: &Cycle,
+        output: &Path,
+        options: &ExportOptions,
+    ) -> anyhow::Result<Written> {
+        if !self.keeps_meshes(options.format) {
+            return Ok(write_loop(cycle, output, options)?);
+        }
+        let info = loop_info(cycle);
+        self.write_glb(&cycle.motion, Some(&info), output, options)
+    }
+
+    /// `motion` into a copy of the character's .glb.
+    fn write_glb(
+        &self,
+        motion: &Motion,
+        loop_info: Option<&LoopInfo>,
+        output: &Path,
+        options: &ExportOptions,
+    ) -> anyhow::Result<Written> {
         let path = options.format.output_path(output);
-        character_glb::write(self.character, self.skin, &motion, &path)?;
+        character_glb::write_with(self.character, self.skin, motion, loop_info, &path)?;
         Ok(Written {
             frames: motion.frame_count(),
             fps: motion.fps(),
@@ -146,6 +178,14 @@ fn source_rig(input: &Path, motion: &Motion) -> anyhow::Result<Character> {
     Ok(Character::new(&name, sk, rest, map)?)
 }
 
+/// The rig of a take on the synthesis model's (the dataset's) skeleton.
+fn model_rig(motion: &Motion) -> anyhow::Result<Character> {
+    Ok(Character::detect(
+        "the synthesis model's skeleton",
+        motion.skeleton().clone(),
+    )?)
+}
+
 /// `motion` (on the synthesis model's skeleton) on the user's character,
 /// its feet held through `contacts` (per foot, per frame).
 pub fn onto_character(
@@ -153,10 +193,17 @@ pub fn onto_character(
     target: &Character,
     contacts: Option<[Vec<bool>; 2]>,
 ) -> anyhow::Result<Motion> {
-    let source = Character::detect("the synthesis model's skeleton", motion.skeleton().clone())?;
+    let source = model_rig(motion)?;
     let options = RetargetOptions {
         foot_ik: true,
         contacts,
     };
     Ok(retarget::retarget(motion, &source, target, &options)?)
+}
+
+/// A walk cycle (on the synthesis model's skeleton) on the user's
+/// character, still a seamless loop ([`retarget::retarget_cycle`]).
+pub fn cycle_onto_character(cycle: &Cycle, target: &Character) -> anyhow::Result<Cycle> {
+    let source = model_rig(&cycle.motion)?;
+    Ok(retarget::retarget_cycle(cycle, &source, target, true)?)
 }

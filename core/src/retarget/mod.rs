@@ -228,3 +228,137 @@ pub fn retarget(
         pose.rotations,
     )?)
 }
+
+/// `motion` with frame `f` moved by `by(f)` in world space: the root when
+/// it moves in `motion`, else (a still root, at the ground or an armature
+/// joint) every child of the root that moves (the hips or their carrier,
+/// feet that are IK controls; not a still pole target), so that the
+/// character moves and what stands still stays. `frames` of the motion are
+/// kept (the first ones).
+fn moved_by(
+    motion: &Motion,
+    frames: usize,
+    by: impl Fn(usize) -> Rigid,
+) -> Result<Motion, RetargetError> {
+    let sk = motion.skeleton();
+    let movers: Vec<usize> = if motion.translation_is_constant(0) {
+        (1..sk.len())
+            .filter(|&j| sk.parent(j) == Some(0) && !motion.translation_is_constant(j))
+            .collect()
+    } else {
+        vec![0]
+    };
+    let mut translations = Vec::with_capacity(frames * sk.len());
+    let mut rotations = Vec::with_capacity(frames * sk.len());
+    let mut w = Vec::new();
+    for f in 0..frames {
+        let (mut t, mut r) = (
+            motion.translations(f).to_vec(),
+            motion.rotations(f).to_vec(),
+        );
+        let p = by(f);
+        if p != Rigid::IDENTITY {
+            motion.world_transforms(f, &mut w);
+            for &j in &movers {
+                let world = p.mul(&w[j]);
+                let local = if j == 0 {
+                    world
+                } else {
+                    w[0].inverse().mul(&world)
+                };
+                t[j] = local.translation;
+                r[j] = local.rotation.normalize();
+            }
+        }
+        translations.extend(t);
+        rotations.extend(r);
+    }
+    Ok(Motion::new(
+        motion.name(),
+        motion.fps(),
+        sk.clone(),
+        translations,
+        rotations,
+    )?)
+}
+
+/// A walk cycle (on the `source` rig) on the `target` rig, still a loop.
+/// The feet are held as in [`retarget`] on the cycle travelling (an
+/// in-place cycle gets its travel back first, so that a planted foot is
+/// held where it is planted rather than where it slides in place; the
+/// contacts of key N are those of key 0); the target's own travel per
+/// cycle is fitted to how its key N lies against its key 0 (the hips'
+/// scaling is in it); then an in-place cycle loses that travel again, and
+/// key N is made key 0 (in place) or key 0 moved by the travel (root
+/// motion), what moves moved ([`moved_by`]). The window, seam figures
+/// and contacts are the source cycle's; the travel is the target's.
+pub fn retarget_cycle(
+    cycle: &crate::cycle::Cycle,
+    source: &Character,
+    target: &Character,
+    foot_ik: bool,
+) -> Result<crate::cycle::Cycle, RetargetError> {
+    use crate::cycle::{Planar, RootMode};
+    let n = cycle.frames();
+    let along = |travel: Planar, f: usize| travel.fraction(f as f32 / n as f32);
+    let travelling = match cycle.root_mode {
+        RootMode::InPlace => moved_by(&cycle.motion, n + 1, |f| along(cycle.travel, f).rigid())?,
+        RootMode::RootMotion => cycle.motion.clone(),
+    };
+    let contacts = cycle.contacts.clone().map(|mut flags| {
+        let first = flags.first().copied().unwrap_or(false);
+        flags.resize(n, false);
+        flags.push(first);
+        flags
+    });
+    let options = RetargetOptions {
+        foot_ik,
+        contacts: Some(contacts),
+    };
+    let moved = retarget(&travelling, source, target, &options)?;
+    let (mut w0, mut wn) = (Vec::new(), Vec::new());
+    moved.world_transforms(0, &mut w0);
+    moved.world_transforms(n, &mut wn);
+    // Fitted to the joints that travel (not a still root or pole target).
+    let travels: Vec<usize> = (0..w0.len())
+        .filter(|&j| w0[j].translation.distance(wn[j].translation) > 1e-5)
+        .collect();
+    let points = |w: &[Rigid]| {
+        travels
+            .iter()
+            .map(|&j| w[j].translation)
+            .collect::<Vec<_>>()
+    };
+    let travel = Planar::align(&points(&w0), &points(&wn));
+    // Frames 0..N as the loop has them; key N from key 0.
+    let per_repeat = match cycle.root_mode {
+        RootMode::InPlace => Rigid::IDENTITY,
+        RootMode::RootMotion => travel.rigid(),
+    };
+    let looped = moved_by(&moved, n + 1, |f| match (cycle.root_mode, f) {
+        (RootMode::InPlace, f) if f < n => along(travel, f).inverse().rigid(),
+        _ => Rigid::IDENTITY,
+    })?;
+    let first = moved_by(&looped, 1, |_| per_repeat)?;
+    let nj = looped.skeleton().len();
+    let mut translations = Vec::with_capacity((n + 1) * nj);
+    let mut rotations = Vec::with_capacity((n + 1) * nj);
+    for f in 0..n {
+        translations.extend_from_slice(looped.translations(f));
+        rotations.extend_from_slice(looped.rotations(f));
+    }
+    translations.extend_from_slice(first.translations(0));
+    rotations.extend_from_slice(first.rotations(0));
+    let motion = Motion::new(
+        looped.name(),
+        looped.fps(),
+        looped.skeleton().clone(),
+        translations,
+        rotations,
+    )?;
+    Ok(crate::cycle::Cycle {
+        motion,
+        travel,
+        ..cycle.clone()
+    })
+}
