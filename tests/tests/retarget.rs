@@ -481,6 +481,20 @@ fn detected_contacts_on_a_synthesized_walk() {
     }
 }
 
+/// RobotExpressive and the character read from it with the shipped map
+/// (skin 0); None (a skip) without the data.
+fn robot_expressive(test: &str) -> Option<(std::path::PathBuf, Character)> {
+    use fingerwalk_exporters::character::{CharacterOptions, read_character};
+    let robot = fingerwalk_tests::robot_expressive(test)?;
+    let map = fingerwalk_tests::workspace_root().join("samples/robot_expressive.map.json");
+    let options = CharacterOptions {
+        map: Some(&map),
+        skin: Some(0),
+    };
+    let target = read_character(&robot, &options).unwrap();
+    Some((robot, target))
+}
+
 /// RobotExpressive (CC0, its own bone names, feet that are IK controls
 /// under the root bone) with the shipped map: a synthesized walk on it
 /// stands upright, plants its feet at its rest ankle height and keeps its
@@ -488,16 +502,9 @@ fn detected_contacts_on_a_synthesized_walk() {
 #[test]
 fn a_synthesized_walk_on_robot_expressive() {
     use fingerwalk_exporters::character::{CharacterOptions, read_character};
-    let Some(robot) = fingerwalk_tests::robot_expressive("a_synthesized_walk_on_robot_expressive")
-    else {
+    let Some((robot, target)) = robot_expressive("a_synthesized_walk_on_robot_expressive") else {
         return;
     };
-    let map = fingerwalk_tests::workspace_root().join("samples/robot_expressive.map.json");
-    let options = CharacterOptions {
-        map: Some(&map),
-        skin: Some(0),
-    };
-    let target = read_character(&robot, &options).unwrap();
     // Not found by name alone: the map is needed.
     let no_map = read_character(
         &robot,
@@ -746,17 +753,9 @@ fn meshes_on_nodes_between_and_below_joints_walk_along() {
 /// Skips without the data.
 #[test]
 fn robot_expressive_meshes_walk_along() {
-    use fingerwalk_exporters::character::{CharacterOptions, read_character};
-    let Some(robot) = fingerwalk_tests::robot_expressive("robot_expressive_meshes_walk_along")
-    else {
+    let Some((robot, target)) = robot_expressive("robot_expressive_meshes_walk_along") else {
         return;
     };
-    let map = fingerwalk_tests::workspace_root().join("samples/robot_expressive.map.json");
-    let options = CharacterOptions {
-        map: Some(&map),
-        skin: Some(0),
-    };
-    let target = read_character(&robot, &options).unwrap();
     let (src, contacts) = synthesized_walk();
     let source = Character::detect("model", src.skeleton().clone()).unwrap();
     let options = RetargetOptions {
