@@ -1,8 +1,9 @@
 //! A retargeted motion written into the user's own `.glb`: the file's
 //! JSON and binary chunk are kept as they are (meshes, skins, materials,
 //! textures, every node) and one animation is written in place of the
-//! file's animations, with a channel per joint of the chosen skin (rotation
-//! for every joint, translation for the joints the motion moves), its data
+//! file's animations, with a channel per joint of the chosen skin's
+//! skeleton (its joints and the nodes between them; rotation for every
+//! joint, translation for the joints the motion moves), its data
 //! appended to the binary chunk. Joint values are turned back into each
 //! node's own space (the nodes above the root joint and their scale, see
 //! [`crate::character`]).
@@ -13,6 +14,7 @@ use fingerwalk_core::{Motion, Quat, Vec3, atomic};
 use serde_json::{Value, json};
 
 use crate::character::skin_of;
+use crate::gltf_writer::LoopInfo;
 use crate::{Error, Result, gltf_reader};
 
 fn bad(path: &Path, message: impl Into<String>) -> Error {
@@ -52,6 +54,19 @@ fn chunks(bytes: &[u8]) -> std::result::Result<(&[u8], Option<&[u8]>), String> {
 /// [`crate::character::read_character`] read it) into a copy of
 /// `character` at `out`, atomically.
 pub fn write(character: &Path, skin: Option<usize>, motion: &Motion, out: &Path) -> Result<()> {
+    write_with(character, skin, motion, None, out)
+}
+
+/// [`write`], the animation marked as a loop when `loop_info` is given (a
+/// walk cycle's N + 1 keys, its `extras` as
+/// [`crate::gltf_writer::LoopInfo`] writes them).
+pub fn write_with(
+    character: &Path,
+    skin: Option<usize>,
+    motion: &Motion,
+    loop_info: Option<&LoopInfo>,
+    out: &Path,
+) -> Result<()> {
     let bytes = std::fs::read(character).map_err(|source| Error::Io {
         path: character.to_path_buf(),
         source,
@@ -191,8 +206,11 @@ pub fn write(character: &Path, skin: Option<usize>, motion: &Motion, out: &Path)
         }
     }
     root["buffers"][0]["byteLength"] = json!(bin.len());
-    root["animations"] =
-        json!([{"name": motion.name(), "samplers": samplers, "channels": channels}]);
+    let mut animation = json!({"name": motion.name(), "samplers": samplers, "channels": channels});
+    if let Some(info) = loop_info {
+        animation["extras"] = info.value();
+    }
+    root["animations"] = json!([animation]);
     let json = serde_json::to_vec(&root)?;
     let json_len = json.len().next_multiple_of(4);
     let total = 12 + 8 + json_len + 8 + bin.len();
