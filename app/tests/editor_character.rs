@@ -155,6 +155,31 @@ fn a_character_from_the_menu_is_drawn_and_exported_onto() {
         h.state().shown_take().unwrap().1.frame_count()
     );
 
+    // A walk cycle of the take, on the character: still its own file,
+    // one animation marked as a loop of N + 1 keys (key N is key 0).
+    h.state_mut().rt.export.open = false;
+    h.step();
+    h.state_mut().export_settings.cycle = true;
+    let looped = dir.join("on_tall_loop.glb");
+    let r = export_through_dialog(&mut h, &looped).expect("an outcome");
+    assert!(r.as_ref().is_ok_and(|m| m.contains("walk cycle")), "{r:?}");
+    let doc = glb_json(&looped);
+    assert_eq!(
+        names(&doc),
+        names(&own),
+        "the loop's nodes are the character's"
+    );
+    assert_eq!(doc["meshes"], own["meshes"]);
+    let anims = doc["animations"].as_array().expect("animations");
+    assert_eq!(anims.len(), 1, "one animation");
+    let extras = &anims[0]["extras"];
+    assert_eq!(extras["loop"], true, "{extras}");
+    let frames = extras["frames"].as_u64().expect("the loop's frames") as usize;
+    let back = fingerwalk_exporters::gltf_reader::read_file(&looped).expect("the loop");
+    assert_eq!(back.frame_count(), frames + 1, "N + 1 keys");
+    assert_eq!(back.skeleton().len(), joints, "on the character's skeleton");
+    h.state_mut().export_settings.cycle = false;
+
     // A broken file: a message, the character stays.
     h.state_mut().rt.export.open = false;
     h.step();

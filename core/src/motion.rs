@@ -63,6 +63,19 @@ impl Motion {
         })
     }
 
+    /// The same clip (name, frame rate, skeleton) with other tracks, as a
+    /// clean-up step makes them: `translations` and `rotations` frame-major,
+    /// checked as in [`Motion::new`].
+    pub fn with_tracks(&self, translations: Vec<Vec3>, rotations: Vec<Quat>) -> Result<Self> {
+        Self::new(
+            self.name.clone(),
+            self.fps,
+            self.skeleton.clone(),
+            translations,
+            rotations,
+        )
+    }
+
     pub fn name(&self) -> &str {
         &self.name
     }

@@ -40,7 +40,7 @@ fn without_last_key(cycle: &Cycle) -> Result<Motion> {
     let n = cycle.frames();
     let t = (0..n).flat_map(|f| m.translations(f).to_vec()).collect();
     let r = (0..n).flat_map(|f| m.rotations(f).to_vec()).collect();
-    Ok(Motion::new(m.name(), m.fps(), m.skeleton().clone(), t, r)?)
+    Ok(m.with_tracks(t, r)?)
 }
 
 /// Writes `cycle` to `path` as `kind`. Returns the frames (keys) written.

@@ -562,13 +562,7 @@ pub fn slice(motion: &Motion, first: usize, last: usize, in_place: bool) -> Resu
         translations.extend_from_slice(&t);
         rotations.extend_from_slice(motion.rotations(f));
     }
-    Ok(Motion::new(
-        motion.name(),
-        motion.fps(),
-        sk.clone(),
-        translations,
-        rotations,
-    )?)
+    Ok(motion.with_tracks(translations, rotations)?)
 }
 
 #[cfg(test)]

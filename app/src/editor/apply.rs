@@ -292,6 +292,7 @@ impl EditorApp {
                 camera: self.camera.clone(),
                 loop_region: None,
                 character: None,
+                model_take: None,
             });
         }
         if self.rt.synth_preview.is_some() {
@@ -299,13 +300,17 @@ impl EditorApp {
         }
         // On a character: the motions shown, already retargeted.
         let character = self.rt.character.clone();
-        self.rt.take.as_ref().map(|t| ExportSource {
-            raw: t.shown_raw.clone(),
-            cleaned: t.shown_cleaned.clone(),
-            contacts: Some(t.motion.contacts.clone()),
-            camera: self.camera.clone(),
-            loop_region: self.rt.looping.region,
-            character: character.filter(|_| !Arc::ptr_eq(&t.shown_cleaned, &t.motion.cleaned)),
+        self.rt.take.as_ref().map(|t| {
+            let on_character = !Arc::ptr_eq(&t.shown_cleaned, &t.motion.cleaned);
+            ExportSource {
+                raw: t.shown_raw.clone(),
+                cleaned: t.shown_cleaned.clone(),
+                contacts: Some(t.motion.contacts.clone()),
+                camera: self.camera.clone(),
+                loop_region: self.rt.looping.region,
+                character: character.filter(|_| on_character),
+                model_take: on_character.then(|| (t.motion.raw.clone(), t.motion.cleaned.clone())),
+            }
         })
     }
 

@@ -12,6 +12,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use anyhow::Context as _;
+use fingerwalk_core::cycle::Cycle;
 use fingerwalk_core::retarget::{self, Character, RetargetOptions};
 use fingerwalk_core::{FileKind, Motion};
 use fingerwalk_exporters::character::{CharacterOptions, read_character};
@@ -83,6 +84,35 @@ impl LoadedCharacter {
     pub fn keeps_meshes(&self, format: fingerwalk_exporters::export::Format) -> bool {
         format == fingerwalk_exporters::export::Format::Glb
             && FileKind::Glb.matches(&self.choice.path)
+    }
+
+    /// A walk cycle cut on the synthesis model's skeleton, on this
+    /// character and still a loop (its feet held through the loop).
+    pub fn cycle_onto(&self, cycle: &Cycle) -> anyhow::Result<Cycle> {
+        let source = Character::detect(
+            "the synthesis model's skeleton",
+            cycle.motion.skeleton().clone(),
+        )?;
+        Ok(retarget::retarget_cycle(
+            cycle,
+            &source,
+            &self.character,
+            true,
+        )?)
+    }
+
+    /// Writes a walk cycle (on this character) into a copy of its `.glb`,
+    /// marked as a loop.
+    pub fn write_loop_glb(&self, cycle: &Cycle, out: &Path) -> anyhow::Result<()> {
+        let info = fingerwalk_exporters::cycle::loop_info(cycle);
+        fingerwalk_exporters::character_glb::write_with(
+            &self.choice.path,
+            self.choice.skin,
+            &cycle.motion,
+            Some(&info),
+            out,
+        )
+        .with_context(|| format!("{}: export failed", out.display()))
     }
 
     /// Writes `motion` (on this character) into a copy of its `.glb`.

@@ -81,6 +81,10 @@ pub struct ExportSource {
     /// The character `raw` and `cleaned` are on (retargeted): PNG frames
     /// draw its meshes, a `.glb` of a `.glb` character keeps them.
     pub character: Option<SharedCharacter>,
+    /// With a character: the take on the synthesis model's skeleton (raw,
+    /// cleaned), which a walk cycle is cut from before it goes onto the
+    /// character (as `fingerwalk cycle --character` does).
+    pub model_take: Option<(Arc<Motion>, Arc<Motion>)>,
 }
 
 struct ExportJob {
@@ -227,6 +231,14 @@ pub fn run_export(
     );
     let out = s.format.output_path(&path);
     let w = match &source.character {
+        Some(c) if options.cycle.is_some() => {
+            let (raw, cleaned) = source
+                .model_take
+                .as_ref()
+                .context("the take on the built-in body is not there to cut the cycle from")?;
+            let model = Take::synthesized(raw, cleaned, source.contacts.as_ref());
+            cycle_on_character(c, &model, &path, &options)?
+        }
         Some(c) => export_on_character(c, &take, &path, &options, progress)?,
         None => export::export(&take, &path, &options, progress)
             .with_context(|| format!("{}: export failed", out.display()))?,
@@ -252,11 +264,36 @@ pub fn run_export(
     })
 }
 
+/// A walk cycle on `character`, as `fingerwalk cycle --character` writes
+/// it: cut from the take on the synthesis model's skeleton (`model`), moved
+/// onto the character still a loop, written into a copy of a `.glb`
+/// character's file when the output is `.glb`, else as every cycle is.
+fn cycle_on_character(
+    character: &SharedCharacter,
+    model: &Take<'_>,
+    path: &Path,
+    options: &ExportOptions,
+) -> anyhow::Result<export::Written> {
+    let out = options.format.output_path(path);
+    let failed = || format!("{}: export failed", out.display());
+    let cycle = export::make_cycle(model, options).with_context(failed)?;
+    let cycle = character.cycle_onto(&cycle).with_context(failed)?;
+    if character.keeps_meshes(options.format) {
+        character.write_loop_glb(&cycle, &out)?;
+        return Ok(export::Written {
+            frames: cycle.motion.frame_count(),
+            fps: cycle.motion.fps(),
+            path: out,
+            first_frame_file: None,
+        });
+    }
+    export::write_cycle(&cycle, path, options).with_context(failed)
+}
+
 /// Exports a take that is on `character` (as `fingerwalk synth
 /// --character` writes it): PNG frames drawn with its meshes, a `.glb`
 /// character's own file with the animation when the output is `.glb`,
-/// other formats through the pipeline on its skeleton. Walk cycles are
-/// cut from the built-in body's take only.
+/// other formats through the pipeline on its skeleton.
 fn export_on_character(
     character: &SharedCharacter,
     take: &Take<'_>,
@@ -265,11 +302,6 @@ fn export_on_character(
     progress: &(dyn Fn(Progress) + Sync),
 ) -> anyhow::Result<export::Written> {
     let out = options.format.output_path(path);
-    if options.cycle.is_some() {
-        anyhow::bail!(
-            "walk cycles on a character are not exported from the editor yet: choose Character > Built-in, or export the take"
-        );
-    }
     if options.format == Format::Png {
         return export::write_frames_on(take, Some(&character.look), path, options, progress)
             .with_context(|| format!("{}: export failed", out.display()));
@@ -626,6 +658,7 @@ mod tests {
             camera: CameraSettings::default(),
             loop_region: None,
             character: None,
+            model_take: None,
         }
     }
 

@@ -86,14 +86,9 @@ pub(crate) fn relock(motion: &Motion, rig: &Rig, contacts: &[Vec<bool>; 2]) -> M
             two_bone_ik(wf, r, sk.parent(hip), [hip, knee, ankle], target);
         }
     }
-    Motion::new(
-        motion.name(),
-        motion.fps(),
-        sk.clone(),
-        translations,
-        rotations,
-    )
-    .unwrap_or_else(|_| motion.clone())
+    motion
+        .with_tracks(translations, rotations)
+        .unwrap_or_else(|_| motion.clone())
 }
 
 fn angle(a: DVec3, b: DVec3) -> f64 {

@@ -273,13 +273,7 @@ fn moved_by(
         translations.extend(t);
         rotations.extend(r);
     }
-    Ok(Motion::new(
-        motion.name(),
-        motion.fps(),
-        sk.clone(),
-        translations,
-        rotations,
-    )?)
+    Ok(motion.with_tracks(translations, rotations)?)
 }
 
 /// A walk cycle (on the `source` rig) on the `target` rig, still a loop.

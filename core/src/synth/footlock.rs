@@ -86,13 +86,7 @@ pub fn foot_lock(motion: &Motion, rig: &Rig, contacts: &[Vec<bool>; 2]) -> crate
             two_bone_ik(wf, r, sk.parent(hip), hip, knee, ankle, target);
         }
     }
-    Motion::new(
-        motion.name(),
-        motion.fps(),
-        sk.clone(),
-        translations,
-        rotations,
-    )
+    motion.with_tracks(translations, rotations)
 }
 
 fn angle(a: Vec3, b: Vec3) -> f32 {

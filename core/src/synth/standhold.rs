@@ -81,11 +81,5 @@ pub fn stand_hold(motion: &Motion, rig: &Rig, inputs: &[InputFrame]) -> crate::R
         }
         rotations.extend_from_slice(motion.rotations(f));
     }
-    Motion::new(
-        motion.name(),
-        motion.fps(),
-        sk.clone(),
-        translations,
-        rotations,
-    )
+    motion.with_tracks(translations, rotations)
 }
