@@ -459,7 +459,40 @@ fn planted_feet_stay_planted_at_the_targets_ankle_height() {
         );
         assert!(deg < 0.5, "{what}: an upper-body bone is {deg} degrees off");
         assert!(worst_length_change(&out, &target) < 1e-5, "{what}: lengths");
+        // The knees do not swing: the largest per-frame move of a knee
+        // against its hip, in thigh lengths, is within 1.4 times the
+        // source's (the knee of a nearly straight leg used to flip
+        // sideways: 0.40 m in a frame on the 1.3x A-pose rig, 3.4 times
+        // the source's).
+        let src_swing = knee_swing(&src, &source);
+        let out_swing = knee_swing(&out, &target);
+        eprintln!("{what}: knee swing {out_swing:.4} thighs/frame, source {src_swing:.4}");
+        assert!(
+            out_swing <= src_swing * 1.4,
+            "{what}: a knee moves {out_swing:.3} thigh lengths in a frame against its hip (source {src_swing:.3})"
+        );
     }
+}
+
+/// The largest per-frame move of either knee relative to its hip joint,
+/// in thigh lengths (rigs of other proportions compare).
+fn knee_swing(m: &Motion, c: &Character) -> f32 {
+    let p = m.world_positions();
+    let nj = m.skeleton().len();
+    let j = |b: Humanoid| c.map().get(b).unwrap();
+    let legs = [
+        (Humanoid::LeftUpperLeg, Humanoid::LeftLowerLeg),
+        (Humanoid::RightUpperLeg, Humanoid::RightLowerLeg),
+    ];
+    let mut worst = 0f32;
+    for (hip, knee) in legs {
+        let rel = |f: usize| p[f * nj + j(knee)] - p[f * nj + j(hip)];
+        let thigh = rel(0).length();
+        for f in 1..m.frame_count() {
+            worst = worst.max(rel(f).distance(rel(f - 1)) / thigh);
+        }
+    }
+    worst
 }
 
 #[test]
@@ -531,6 +564,12 @@ fn a_synthesized_walk_on_robot_expressive() {
         "RobotExpressive: hip height {:.3} m, rest ankles {:?}",
         target.hip_height(),
         target.rest_ankle_heights()
+    );
+    let (src_swing, out_swing) = (knee_swing(&src, &source), knee_swing(&out, &target));
+    eprintln!("RobotExpressive: knee swing {out_swing:.4} thighs/frame, source {src_swing:.4}");
+    assert!(
+        out_swing <= src_swing * 1.4,
+        "a knee moves {out_swing:.3} thigh lengths in a frame against its hip (source {src_swing:.3})"
     );
     let p = out.world_positions();
     let nj = out.skeleton().len();

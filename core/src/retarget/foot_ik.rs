@@ -100,6 +100,11 @@ pub fn plant_feet(
             .find(|d| d.joint == ankle && d.above == knee)
             .map(|d| d.offset)
     });
+    // The hips' forward axis in the canonical pose, in the hips' own frame:
+    // the way a knee bends.
+    let hips = target.required(Humanoid::Hips);
+    let turn = rest_turns(target)[Humanoid::Hips.index()];
+    let forward_in_hips = (turn * target.rest_world()[hips].rotation).conjugate() * Vec3::Z;
     let mut w = Vec::new();
     #[allow(clippy::needless_range_loop)] // a frame index into both feet's goals
     for f in 0..n {
@@ -113,7 +118,13 @@ pub fn plant_feet(
             if current.distance(goal) < REACHED_M {
                 continue;
             }
-            two_bone_ik(sk, pose, f, *leg, carried[k], goal, &mut w);
+            let forward = w[hips].rotation * forward_in_hips;
+            let ik = Leg {
+                joints: *leg,
+                carried: carried[k],
+                forward,
+            };
+            two_bone_ik(sk, pose, f, &ik, goal, &mut w);
             if carried[k].is_none() {
                 // Detached bones below the leg (toes of an IK rig) follow.
                 place_detached(pose, f, target, &detached, &mut w);
@@ -186,6 +197,19 @@ fn hold_points(
     })
 }
 
+/// One leg for [`two_bone_ik`]: its hip, knee and ankle joints, the
+/// ankle's offset in the knee's frame for a foot that is no child of the
+/// leg, and the hips' forward direction (world) this frame.
+struct Leg {
+    joints: [usize; 3],
+    carried: Option<Vec3>,
+    forward: Vec3,
+}
+
+/// How far (a share of the thigh's length) the bend direction is pulled
+/// toward the hips' forward: a knee bent by more keeps its own plane.
+const POLE_SHARE: f32 = 0.3;
+
 /// The share of a leg's full length IK may use: a leg locked fully straight
 /// snaps (the knee's angle changes fastest there).
 const REACH: f32 = 0.995;
@@ -255,16 +279,16 @@ fn lower_hips(
 /// bend plane; the foot keeps its world rotation. `carried`: the ankle's
 /// offset in the knee's frame for a foot that is no child of the leg (it is
 /// then moved there). `w` is scratch.
-#[allow(clippy::too_many_arguments)]
 fn two_bone_ik(
     sk: &Skeleton,
     pose: &mut Pose,
     f: usize,
-    [hip, knee, ankle]: [usize; 3],
-    carried: Option<Vec3>,
+    leg: &Leg,
     goal: Vec3,
     w: &mut Vec<Rigid>,
 ) {
+    let [hip, knee, ankle] = leg.joints;
+    let carried = leg.carried;
     let parent_rot = |w: &[Rigid], j: usize| sk.parent(j).map_or(Quat::IDENTITY, |p| w[p].rotation);
     let ankle_at = |w: &[Rigid]| match carried {
         Some(offset) => w[knee].transform_point(offset),
@@ -281,10 +305,13 @@ fn two_bone_ik(
     let d = to_goal
         .length()
         .clamp((l1 - l2).abs() + 1e-5, l1 + l2 - 1e-5);
-    // The bend direction: the knee away from the hip-goal line; a straight
-    // leg bends forward (+Z, the rest facing).
+    // The bend direction: the knee away from the hip-goal line, pulled
+    // toward the hips' forward by [`POLE_SHARE`] of the thigh: a bent knee
+    // keeps its own plane, a nearly straight one (whose plane is noise)
+    // bends forward instead of flipping sideways from frame to frame.
     let bend = (b - a) - u * (b - a).dot(u);
-    let v = bend
+    let pole = (leg.forward - u * leg.forward.dot(u)).normalize_or_zero();
+    let v = (bend + pole * (POLE_SHARE * l1))
         .try_normalize()
         .or_else(|| (Vec3::Z - u * u.z).try_normalize())
         .unwrap_or(Vec3::X);
