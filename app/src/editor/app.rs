@@ -348,6 +348,13 @@ impl EditorApp {
         })
     }
 
+    /// The live pose while recording as the viewport shows it (on the
+    /// character when there is one).
+    pub fn live_pose(&self) -> Option<&Motion> {
+        let live = self.rt.recording.as_ref()?.live.as_ref()?;
+        Some(&live.motion)
+    }
+
     /// Live frames synthesized during the current (or last) recording.
     pub fn live_frames_received(&self) -> usize {
         self.rt.live_step_ms.len()

@@ -86,6 +86,21 @@ impl LoadedCharacter {
             && FileKind::Glb.matches(&self.choice.path)
     }
 
+    /// One live pose (on the synthesis model's skeleton) on this character,
+    /// without foot IK (the contacts ahead are not known while recording),
+    /// and where a model-space world position is on the character.
+    pub fn live(&self, motion: &Motion) -> anyhow::Result<(Motion, retarget::transfer::Travel)> {
+        let source =
+            Character::detect("the synthesis model's skeleton", motion.skeleton().clone())?;
+        let options = RetargetOptions {
+            foot_ik: false,
+            contacts: None,
+        };
+        let travel = retarget::transfer::Travel::new(&source, &self.character);
+        let moved = retarget::retarget(motion, &source, &self.character, &options)?;
+        Ok((moved, travel))
+    }
+
     /// A walk cycle cut on the synthesis model's skeleton, on this
     /// character and still a loop (its feet held through the loop).
     pub fn cycle_onto(&self, cycle: &Cycle) -> anyhow::Result<Cycle> {

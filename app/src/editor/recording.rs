@@ -13,6 +13,7 @@ use fingerwalk_core::{Motion, Quat, Vec3};
 use fingerwalk_exporters::render::{Footprint, Scene};
 
 use super::app::{EditorApp, PAD_TO_GROUND_SCALE};
+use super::character::SharedCharacter;
 use super::synth_worker::{LiveFrame, ModelInfo};
 
 /// Live root path points kept for the viewport while recording.
@@ -33,6 +34,8 @@ pub(super) struct LiveView {
     path: VecDeque<Vec3>,
     was_down: [bool; 2],
     pub content_id: u64,
+    /// The character the live pose is shown on (None: the built-in body).
+    character: Option<SharedCharacter>,
 }
 
 pub(super) struct ActiveRecording {
@@ -154,7 +157,11 @@ impl EditorApp {
             .as_ref()
             .and_then(|s| model.styles.iter().position(|x| x == s))
             .map_or(0, |i| i + 1);
-        let live = live_view(&model, self.rt.content_counter + 1_000_000);
+        let live = live_view(
+            &model,
+            self.rt.content_counter + 1_000_000,
+            self.rt.character.clone(),
+        );
         if let Some(w) = &self.rt.worker {
             w.live_start(style, config.start_yaw_rad);
         }
@@ -274,21 +281,36 @@ impl EditorApp {
         ) else {
             return;
         };
-        live.motion = Arc::new(motion);
-        live.path.push_front(frame.origin);
+        // A footprint where each foot lands (found on the model's
+        // skeleton, placed where the character's foot is).
+        let mut world = Vec::new();
+        motion.world_transforms(0, &mut world);
+        let mut travel = None;
+        match &live.character {
+            // A pose the character cannot take is not shown (the scene
+            // draws the character's skeleton only).
+            Some(c) => match c.live(&motion) {
+                Ok((moved, t)) => {
+                    live.motion = Arc::new(moved);
+                    travel = Some(t);
+                }
+                Err(_) => return,
+            },
+            None => live.motion = Arc::new(motion),
+        }
+        let place = |p: Vec3| travel.as_ref().map_or(p, |t| t.apply(p));
+        live.path.push_front(place(frame.origin));
         live.path.truncate(MAX_LIVE_PATH);
         live.scene.path = live.path.iter().copied().collect();
-        // A footprint where each foot lands.
-        let mut world = Vec::new();
-        live.motion.world_transforms(0, &mut world);
         for (k, foot) in feet.iter().enumerate() {
             let down = foot.is_some();
             if down
                 && !live.was_down[k]
                 && let Some(a) = world.get(live.rig.ankles[k])
             {
+                let at = place(a.translation);
                 live.scene.footprints.push(Footprint {
-                    position: Vec3::new(a.translation.x, 0.0, a.translation.z),
+                    position: Vec3::new(at.x, 0.0, at.z),
                     yaw: frame.yaw,
                     foot: k,
                 });
@@ -319,14 +341,29 @@ pub(super) fn next_take_number(recorded: usize, current: &Session) -> usize {
 }
 
 /// The scene and a standing pose for the live view.
-fn live_view(model: &ModelInfo, content_id: u64) -> Option<LiveView> {
+fn live_view(
+    model: &ModelInfo,
+    content_id: u64,
+    character: Option<SharedCharacter>,
+) -> Option<LiveView> {
     let sk = model.skeleton.clone();
     let translations: Vec<Vec3> = sk.joints().iter().map(|j| j.offset).collect();
     let rotations = vec![Quat::IDENTITY; sk.len()];
     let motion = Motion::new("live", model.fps, sk.clone(), translations, rotations).ok()?;
-    let mut scene = Scene::new(&motion, Some(&[vec![false], vec![false]]));
+    let none = [vec![false], vec![false]];
+    // On the character when it takes the pose (else the built-in body).
+    let on_character = character
+        .as_ref()
+        .and_then(|c| Some((c.clone(), c.live(&motion).ok()?)));
+    let (mut scene, motion, start, character) = match on_character {
+        Some((c, (moved, travel))) => {
+            let scene = Scene::on_character(&moved, Some(&none), &c.look);
+            (scene, moved, travel.apply(Vec3::ZERO), Some(c))
+        }
+        None => (Scene::new(&motion, Some(&none)), motion, Vec3::ZERO, None),
+    };
     scene.footprints.clear();
-    scene.path = vec![Vec3::ZERO];
+    scene.path = vec![start];
     Some(LiveView {
         skeleton: sk,
         rig: model.rig.clone(),
@@ -334,9 +371,10 @@ fn live_view(model: &ModelInfo, content_id: u64) -> Option<LiveView> {
         shown_scene: Arc::new(scene.clone()),
         scene,
         motion: Arc::new(motion),
-        path: VecDeque::from([Vec3::ZERO]),
+        path: VecDeque::from([start]),
         was_down: [false, false],
         content_id,
+        character,
     })
 }
 
