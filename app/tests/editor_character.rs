@@ -131,39 +131,6 @@ fn a_character_from_the_menu_is_drawn_and_exported_onto() {
         .apply(&ctx, Command::Set(Toggle::PlayLoop, false));
     h.step();
 
-    // Recording: the live pose is on the character too.
-    h.get_by_label("Record").click();
-    h.step();
-    h.step();
-    let geo = h.state().rt.pad.geometry.expect("the pad was drawn");
-    let at = |x: f32, y: f32| geo.screen_from_pad(glam::Vec2::new(x, y));
-    touch(&mut h, 1, egui::TouchPhase::Start, at(-0.01, 0.02));
-    for i in 1..=4 {
-        touch(
-            &mut h,
-            1,
-            egui::TouchPhase::Move,
-            at(-0.01, 0.02 - 0.004 * i as f32),
-        );
-    }
-    step_until(&mut h, "a live frame", |a| a.live_frames_received() > 2);
-    h.step();
-    let live = h.state().live_pose().expect("the live pose");
-    assert_eq!(
-        live.skeleton().len(),
-        joints,
-        "the live pose is on the character"
-    );
-    touch(&mut h, 1, egui::TouchPhase::End, at(-0.01, 0.0));
-    h.get_by_label("Stop").click();
-    h.step();
-    h.step();
-    // Undo the take: the export below is of the synthesized walk.
-    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
-    step_until(&mut h, "the walk again", |a| {
-        a.synthesis_is_current() && a.shown_take().is_some()
-    });
-
     // The export writes the take into a copy of the character's file.
     let out = dir.join("on_tall.glb");
     let r = export_through_dialog(&mut h, &out).expect("an outcome");
@@ -214,6 +181,37 @@ fn a_character_from_the_menu_is_drawn_and_exported_onto() {
     assert_eq!(back.frame_count(), frames + 1, "N + 1 keys");
     assert_eq!(back.skeleton().len(), joints, "on the character's skeleton");
     h.state_mut().export_settings.cycle = false;
+
+    // Recording: the live pose is on the character too.
+    h.state_mut().rt.export.open = false;
+    h.step();
+    h.get_by_label("Record").click();
+    h.step();
+    h.step();
+    let geo = h.state().rt.pad.geometry.expect("the pad was drawn");
+    let at = |x: f32, y: f32| geo.screen_from_pad(glam::Vec2::new(x, y));
+    touch(&mut h, 1, egui::TouchPhase::Start, at(-0.01, 0.02));
+    for i in 1..=4 {
+        touch(
+            &mut h,
+            1,
+            egui::TouchPhase::Move,
+            at(-0.01, 0.02 - 0.004 * i as f32),
+        );
+    }
+    step_until(&mut h, "a live frame", |a| a.live_frames_received() > 2);
+    h.step();
+    let live = h.state().live_pose().expect("the live pose");
+    assert_eq!(
+        live.skeleton().len(),
+        joints,
+        "the live pose is on the character"
+    );
+    touch(&mut h, 1, egui::TouchPhase::End, at(-0.01, 0.0));
+    h.get_by_label("Stop").click();
+    h.step();
+    h.step();
+    assert!(!h.state().is_recording());
 
     // A broken file: a message, the character stays.
     h.state_mut().rt.export.open = false;

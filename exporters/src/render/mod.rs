@@ -162,9 +162,37 @@ impl SkinnedMesh {
 pub struct CharacterLook {
     pub mesh: std::sync::Arc<SkinnedMesh>,
     pub rig: Rig,
-    /// Its height relative to the built-in body's (the rest height of its
-    /// head joint over 1.5 m), for the cameras.
+    /// Its height relative to the built-in body's, for the cameras: the
+    /// larger of its head joint's rest height over 1.5 m and its mesh's
+    /// rest top over 1.75 m (a robot's head may reach far above its head
+    /// joint).
     pub size: f32,
+}
+
+/// The highest point of `mesh` in the rest pose of `rest_world` (each
+/// vertex placed by its bone weights), or None for an empty mesh.
+fn rest_top(mesh: &SkinnedMesh, rest_world: &[Rigid]) -> Option<f32> {
+    let m = &mesh.mesh;
+    let place = |slot: u16| {
+        let bone = mesh.palette.get(slot as usize)?;
+        let world = rest_world.get(bone.joint)?;
+        Some(world.to_mat4() * bone.joint_from_mesh)
+    };
+    let mut top: Option<f32> = None;
+    for (v, (joints, weights)) in m.positions.iter().zip(m.joints.iter().zip(&m.weights)) {
+        let mut p = Vec3::ZERO;
+        for (&slot, &w) in joints.iter().zip(weights) {
+            if w > 0.0
+                && let Some(t) = place(slot)
+            {
+                p += t.transform_point3(*v) * w;
+            }
+        }
+        if p.is_finite() {
+            top = Some(top.map_or(p.y, |y| y.max(p.y)));
+        }
+    }
+    top
 }
 
 impl CharacterLook {
@@ -175,9 +203,11 @@ impl CharacterLook {
         // Required bones are always mapped (checked by `Character::new`).
         let j = |b: H| map.get(b).unwrap_or(0);
         let toes = |t: H, f: H| map.get(t).unwrap_or(j(f));
+        let head = character.rest_world()[j(H::Head)].translation.y / 1.5;
+        let top = rest_top(&mesh, character.rest_world()).map_or(0.0, |y| y / 1.75);
         Self {
             mesh: std::sync::Arc::new(mesh),
-            size: (character.rest_world()[j(H::Head)].translation.y / 1.5).clamp(0.01, 100.0),
+            size: head.max(top).clamp(0.01, 100.0),
             rig: Rig {
                 hips: j(H::Hips),
                 head: j(H::Head),
