@@ -11,8 +11,8 @@ use common::editor::{
 };
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
-use fingerwalk::editor::EditorApp;
 use fingerwalk::editor::commands::{CharacterChoice, Command, Toggle};
+use fingerwalk::editor::{EditorApp, Launch};
 use fingerwalk_core::{Joint, Motion, Skeleton, bvh};
 
 /// The tests' walking fixture on a taller rig (every offset 1.15 times):
@@ -274,5 +274,40 @@ fn a_bvh_character_is_its_skeleton_with_the_builtin_body() {
     );
     let status = status_text(&h);
     assert!(status.contains("missing.map.json"), "{status}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The Character menu's choice is a preference: the next run opens the
+/// same character; one that can no longer be read is dropped with a
+/// message.
+#[test]
+fn the_chosen_character_is_opened_again_in_the_next_run() {
+    let dir = scratch("character-prefs");
+    let character = dir.join("tall.glb");
+    fingerwalk_exporters::gltf_writer::write_glb_file(&tall_fixture(), &character)
+        .expect("a character file");
+    let mut h = synthesized(walk(3.0));
+    choose(&mut h, &character);
+    let chosen = h.state().character.clone().expect("kept as a preference");
+    assert_eq!(chosen.path, character);
+    // What eframe's storage keeps, read back by the next run.
+    let saved = serde_json::to_string(h.state()).expect("preferences");
+    let prefs: EditorApp = serde_json::from_str(&saved).expect("preferences back");
+    let next = EditorApp::headless_with(prefs, Launch::default());
+    assert!(next.rt.character.is_some(), "the character is open again");
+
+    // Gone: the next run starts on the built-in body and says why.
+    std::fs::remove_file(&character).expect("remove");
+    let prefs: EditorApp = serde_json::from_str(&saved).expect("preferences back");
+    let next = EditorApp::headless_with(prefs, Launch::default());
+    assert!(next.rt.character.is_none());
+    assert!(next.character.is_none(), "the preference is dropped");
+    let status = next
+        .rt
+        .status
+        .as_ref()
+        .map(|s| s.text.clone())
+        .unwrap_or_default();
+    assert!(status.contains("tall.glb"), "{status}");
     let _ = std::fs::remove_dir_all(&dir);
 }

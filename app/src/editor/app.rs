@@ -12,7 +12,7 @@ use fingerwalk_core::Motion;
 use fingerwalk_core::session::Session;
 use fingerwalk_exporters::render::Scene;
 
-use super::character::{CharacterDialog, LoadedCharacter};
+use super::character::{CharacterChoice, CharacterDialog, LoadedCharacter};
 use super::commands::{Command, Selection};
 use super::document::Document;
 use super::export_dialog::{ExportDialog, ExportSettings};
@@ -262,6 +262,9 @@ pub struct EditorApp {
     pub keep_lead_in: bool,
     pub export_settings: ExportSettings,
     pub timeline_view: TimelineView,
+    /// The Character menu's choice (None: the built-in body), opened
+    /// again at start-up.
+    pub character: Option<CharacterChoice>,
     #[serde(skip)]
     pub rt: Runtime,
 }
@@ -277,6 +280,7 @@ impl Default for EditorApp {
             keep_lead_in: false,
             export_settings: ExportSettings::default(),
             timeline_view: TimelineView::default(),
+            character: None,
             rt: Runtime::default(),
         }
     }
@@ -297,6 +301,12 @@ impl EditorApp {
         Self::default().start(launch, None)
     }
 
+    /// The app without a window, with these preferences (as eframe's
+    /// storage would restore them).
+    pub fn headless_with(prefs: Self, launch: Launch) -> Self {
+        prefs.start(launch, None)
+    }
+
     fn start(mut self, launch: Launch, ctx: Option<egui::Context>) -> Self {
         let session = launch
             .session
@@ -315,6 +325,20 @@ impl EditorApp {
         }
         if let Some(p) = &path {
             files::push_recent(&mut self.recent_files, p);
+        }
+        // The character of the last run, when it can still be read.
+        if let Some(choice) = self.character.clone() {
+            match LoadedCharacter::load(&choice) {
+                Ok(loaded) => self.rt.character = Some(std::sync::Arc::new(loaded)),
+                Err(e) => {
+                    self.character = None;
+                    self.rt.set_status(
+                        0.0,
+                        format!("the character of the last run is not opened again: {e:#}"),
+                        true,
+                    );
+                }
+            }
         }
         self
     }

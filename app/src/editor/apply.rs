@@ -426,6 +426,7 @@ impl EditorApp {
         match choice {
             None => {
                 self.rt.character = None;
+                self.character = None;
                 self.rt
                     .set_status(now, "character: the built-in body", false);
             }
@@ -437,6 +438,7 @@ impl EditorApp {
                         loaded.character.skeleton().len()
                     );
                     self.rt.character = Some(Arc::new(loaded));
+                    self.character = Some(c);
                     self.rt.set_status(now, text, false);
                 }
                 Err(e) => {

@@ -19,8 +19,8 @@ use fingerwalk_exporters::character::{CharacterOptions, read_character};
 use fingerwalk_exporters::character_mesh::read_meshes;
 use fingerwalk_exporters::render::CharacterLook;
 
-/// Which character file to load.
-#[derive(Clone, Debug, PartialEq, Eq)]
+/// Which character file to load (kept between runs with the preferences).
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct CharacterChoice {
     pub path: PathBuf,
     /// A bone map (JSON: humanoid bone -> node name).
