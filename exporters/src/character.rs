@@ -198,11 +198,7 @@ pub(crate) fn skin_of(
     let skin_joints: Vec<usize> = skin.joints().map(|j| j.index()).collect();
     let in_set = crate::gltf_reader::skin_joint_set(&parent, &skin_joints);
     let joint_set: Vec<usize> = (0..nodes.len()).filter(|&n| in_set[n]).collect();
-    let roots: Vec<usize> = joint_set
-        .iter()
-        .copied()
-        .filter(|&j| parent[j].is_none_or(|p| !in_set[p]))
-        .collect();
+    let roots = crate::gltf_reader::set_roots(&parent, &in_set);
     if roots.len() != 1 {
         return Err(format!(
             "the joints of skin {} have {} roots; one skeleton is needed",

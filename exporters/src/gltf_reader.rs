@@ -184,6 +184,14 @@ pub(crate) fn node_parents(nodes: &[gltf::Node]) -> Result<Vec<Option<usize>>, S
     Ok(parent)
 }
 
+/// The nodes of the set `in_set` whose parent is outside it: the roots of
+/// the skeleton (one, for a skeleton that is one tree).
+pub(crate) fn set_roots(parent: &[Option<usize>], in_set: &[bool]) -> Vec<usize> {
+    (0..in_set.len())
+        .filter(|&j| in_set[j] && parent[j].is_none_or(|p| !in_set[p]))
+        .collect()
+}
+
 /// Which nodes are joints of the skeleton of a skin whose joints are
 /// `joints`: the joints, and the nodes that are not joints but lie between
 /// a joint and a joint above it (a grouping or offset node inside the
@@ -262,11 +270,7 @@ fn from_document(doc: &gltf::Document, buffers: &[Vec<u8>], name: &str) -> Resul
         return Err("no joints (no skin and no nodes)".into());
     }
     // Topological order: depth first from the root of the joint set.
-    let roots: Vec<usize> = joint_set
-        .iter()
-        .copied()
-        .filter(|&j| parent[j].is_none_or(|p| !in_set[p]))
-        .collect();
+    let roots = set_roots(&parent, &in_set);
     if roots.len() != 1 {
         return Err(format!(
             "the joints have {} roots; one is needed",

@@ -178,14 +178,6 @@ fn source_rig(input: &Path, motion: &Motion) -> anyhow::Result<Character> {
     Ok(Character::new(&name, sk, rest, map)?)
 }
 
-/// The rig of a take on the synthesis model's (the dataset's) skeleton.
-fn model_rig(motion: &Motion) -> anyhow::Result<Character> {
-    Ok(Character::detect(
-        "the synthesis model's skeleton",
-        motion.skeleton().clone(),
-    )?)
-}
-
 /// `motion` (on the synthesis model's skeleton) on the user's character,
 /// its feet held through `contacts` (per foot, per frame).
 pub fn onto_character(
@@ -193,7 +185,7 @@ pub fn onto_character(
     target: &Character,
     contacts: Option<[Vec<bool>; 2]>,
 ) -> anyhow::Result<Motion> {
-    let source = model_rig(motion)?;
+    let source = Character::of_model(motion)?;
     let options = RetargetOptions {
         foot_ik: true,
         contacts,
@@ -204,6 +196,6 @@ pub fn onto_character(
 /// A walk cycle (on the synthesis model's skeleton) on the user's
 /// character, still a seamless loop ([`retarget::retarget_cycle`]).
 pub fn cycle_onto_character(cycle: &Cycle, target: &Character) -> anyhow::Result<Cycle> {
-    let source = model_rig(&cycle.motion)?;
+    let source = Character::of_model(&cycle.motion)?;
     Ok(retarget::retarget_cycle(cycle, &source, target, true)?)
 }

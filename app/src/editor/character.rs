@@ -65,8 +65,7 @@ impl LoadedCharacter {
     /// `motion` (on the synthesis model's skeleton) on this character, its
     /// feet held through `contacts`.
     pub fn retarget(&self, motion: &Motion, contacts: &[Vec<bool>; 2]) -> anyhow::Result<Motion> {
-        let source =
-            Character::detect("the synthesis model's skeleton", motion.skeleton().clone())?;
+        let source = Character::of_model(motion)?;
         let options = RetargetOptions {
             foot_ik: true,
             contacts: Some(contacts.clone()),
@@ -86,28 +85,27 @@ impl LoadedCharacter {
             && FileKind::Glb.matches(&self.choice.path)
     }
 
-    /// One live pose (on the synthesis model's skeleton) on this character,
-    /// without foot IK (the contacts ahead are not known while recording),
-    /// and where a model-space world position is on the character.
-    pub fn live(&self, motion: &Motion) -> anyhow::Result<(Motion, retarget::transfer::Travel)> {
-        let source =
-            Character::detect("the synthesis model's skeleton", motion.skeleton().clone())?;
+    /// One live pose on this character, without foot IK (the contacts
+    /// ahead are not known while recording); `source` is the rig of the
+    /// synthesis model's skeleton ([`Character::of_model`]), found once per
+    /// recording.
+    pub fn live_pose(&self, motion: &Motion, source: &Character) -> anyhow::Result<Motion> {
         let options = RetargetOptions {
             foot_ik: false,
             contacts: None,
         };
-        let travel = retarget::transfer::Travel::new(&source, &self.character);
-        let moved = retarget::retarget(motion, &source, &self.character, &options)?;
-        Ok((moved, travel))
+        Ok(retarget::retarget(
+            motion,
+            source,
+            &self.character,
+            &options,
+        )?)
     }
 
     /// A walk cycle cut on the synthesis model's skeleton, on this
     /// character and still a loop (its feet held through the loop).
     pub fn cycle_onto(&self, cycle: &Cycle) -> anyhow::Result<Cycle> {
-        let source = Character::detect(
-            "the synthesis model's skeleton",
-            cycle.motion.skeleton().clone(),
-        )?;
+        let source = Character::of_model(&cycle.motion)?;
         Ok(retarget::retarget_cycle(
             cycle,
             &source,

@@ -15,6 +15,8 @@ use fingerwalk_exporters::render::{Footprint, Scene};
 use super::app::{EditorApp, PAD_TO_GROUND_SCALE};
 use super::character::SharedCharacter;
 use super::synth_worker::{LiveFrame, ModelInfo};
+use fingerwalk_core::retarget::Character;
+use fingerwalk_core::retarget::transfer::Travel;
 
 /// Live root path points kept for the viewport while recording.
 const MAX_LIVE_PATH: usize = 4000;
@@ -35,7 +37,17 @@ pub(super) struct LiveView {
     was_down: [bool; 2],
     pub content_id: u64,
     /// The character the live pose is shown on (None: the built-in body).
-    character: Option<SharedCharacter>,
+    character: Option<LiveCharacter>,
+}
+
+/// The character of a recording and what moving the model's poses onto it
+/// needs, found once when the recording starts.
+struct LiveCharacter {
+    shown: SharedCharacter,
+    /// The rig of the synthesis model's skeleton.
+    source: Character,
+    /// Where a model-space world position is on the character.
+    travel: Travel,
 }
 
 pub(super) struct ActiveRecording {
@@ -285,20 +297,17 @@ impl EditorApp {
         // skeleton, placed where the character's foot is).
         let mut world = Vec::new();
         motion.world_transforms(0, &mut world);
-        let mut travel = None;
         match &live.character {
             // A pose the character cannot take is not shown (the scene
             // draws the character's skeleton only).
-            Some(c) => match c.live(&motion) {
-                Ok((moved, t)) => {
-                    live.motion = Arc::new(moved);
-                    travel = Some(t);
-                }
+            Some(c) => match c.shown.live_pose(&motion, &c.source) {
+                Ok(moved) => live.motion = Arc::new(moved),
                 Err(_) => return,
             },
             None => live.motion = Arc::new(motion),
         }
-        let place = |p: Vec3| travel.as_ref().map_or(p, |t| t.apply(p));
+        let travel = live.character.as_ref().map(|c| &c.travel);
+        let place = |p: Vec3| travel.map_or(p, |t| t.apply(p));
         live.path.push_front(place(frame.origin));
         live.path.truncate(MAX_LIVE_PATH);
         live.scene.path = live.path.iter().copied().collect();
@@ -352,13 +361,24 @@ fn live_view(
     let motion = Motion::new("live", model.fps, sk.clone(), translations, rotations).ok()?;
     let none = [vec![false], vec![false]];
     // On the character when it takes the pose (else the built-in body).
-    let on_character = character
-        .as_ref()
-        .and_then(|c| Some((c.clone(), c.live(&motion).ok()?)));
+    let on_character = character.and_then(|shown| {
+        let source = Character::of_model(&motion).ok()?;
+        let moved = shown.live_pose(&motion, &source).ok()?;
+        let travel = Travel::new(&source, &shown.character);
+        Some((
+            LiveCharacter {
+                shown,
+                source,
+                travel,
+            },
+            moved,
+        ))
+    });
     let (mut scene, motion, start, character) = match on_character {
-        Some((c, (moved, travel))) => {
-            let scene = Scene::on_character(&moved, Some(&none), &c.look);
-            (scene, moved, travel.apply(Vec3::ZERO), Some(c))
+        Some((c, moved)) => {
+            let scene = Scene::on_character(&moved, Some(&none), &c.shown.look);
+            let start = c.travel.apply(Vec3::ZERO);
+            (scene, moved, start, Some(c))
         }
         None => (Scene::new(&motion, Some(&none)), motion, Vec3::ZERO, None),
     };

@@ -60,6 +60,15 @@ fn fade(k: usize) -> f32 {
     x * x * (3.0 - 2.0 * x)
 }
 
+/// An axis of the canonical pose (X side, Y up, Z forward) in the frame of
+/// `target`'s hips joint: with the hips' world rotation of a frame, that
+/// axis in the world then.
+fn hips_axis(target: &Character, canonical: Vec3) -> Vec3 {
+    let hips = target.required(Humanoid::Hips);
+    let turn = rest_turns(target)[Humanoid::Hips.index()];
+    (turn * target.rest_world()[hips].rotation).conjugate() * canonical
+}
+
 fn world(sk: &Skeleton, pose: &Pose, f: usize, out: &mut Vec<Rigid>) {
     let (t, r) = pose.frame(f);
     sk.world_from_local(t, r, out);
@@ -100,11 +109,9 @@ pub fn plant_feet(
             .find(|d| d.joint == ankle && d.above == knee)
             .map(|d| d.offset)
     });
-    // The hips' forward axis in the canonical pose, in the hips' own frame:
-    // the way a knee bends.
+    // The way a knee bends.
     let hips = target.required(Humanoid::Hips);
-    let turn = rest_turns(target)[Humanoid::Hips.index()];
-    let forward_in_hips = (turn * target.rest_world()[hips].rotation).conjugate() * Vec3::Z;
+    let forward_in_hips = hips_axis(target, Vec3::Z);
     let mut w = Vec::new();
     #[allow(clippy::needless_range_loop)] // a frame index into both feet's goals
     for f in 0..n {
@@ -153,9 +160,7 @@ fn hold_points(
     let sk = target.skeleton();
     let hips = target.required(Humanoid::Hips);
     let feet = Humanoid::FEET.map(|b| target.required(b));
-    // The hips' side axis in the canonical pose, in the hips' own frame.
-    let turn = rest_turns(target)[Humanoid::Hips.index()];
-    let side_in_hips = (turn * target.rest_world()[hips].rotation).conjugate() * Vec3::X;
+    let side_in_hips = hips_axis(target, Vec3::X);
     let mut w = Vec::new();
     let target_feet: Vec<([Vec3; 2], Vec3)> = (0..n)
         .map(|f| {

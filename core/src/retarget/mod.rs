@@ -134,6 +134,12 @@ impl Character {
 
     /// A BVH-style rig (rest at identity rotations), its bones found by
     /// name.
+    /// The rig of a take on the synthesis model's (the dataset's)
+    /// skeleton, its bones found by name.
+    pub fn of_model(motion: &Motion) -> Result<Self, RetargetError> {
+        Self::detect("the synthesis model's skeleton", motion.skeleton().clone())
+    }
+
     pub fn detect(name: &str, skeleton: Skeleton) -> Result<Self, RetargetError> {
         let map = BoneMap::detect(&skeleton, name)?;
         let rest = vec![Quat::IDENTITY; skeleton.len()];
