@@ -45,10 +45,17 @@ def parse_args(argv=None):
     p.add_argument("--experts", type=int, default=8)
     p.add_argument("--no-contact-losses", action="store_true", help="ablation: w4 = w5 = 0")
     p.add_argument("--resume", action="store_true")
+    p.add_argument("--init-onnx", metavar="DIR", help="start from the weights of a model folder's ONNX files "
+                   "(models/): a warm start that continues a finished run whose checkpoint is gone")
+    p.add_argument("--teacher-fraction", type=float, default=0.3,
+                   help="share of the budget over which teacher forcing fades from 1 to 0 (0: none, for a "
+                   "warm start from a model that already runs on its own predictions)")
     p.add_argument("--val-every", type=int, default=200)
     p.add_argument("--name", default="fingerwalk-default")
     p.add_argument("--standing", help="dataset file of standing takes (`fingerwalk dataset` of the standing "
                    "subset); its windows train the lower body and root only (the arms' losses are masked)")
+    p.add_argument("--arms-weight", type=float, default=1.0,
+                   help="weight of the forearms and hands in the velocity and acceleration losses")
     p.add_argument("--standing-fraction", type=float, default=0.2, help="share of standing windows in a batch")
     return p.parse_args(argv)
 
@@ -62,6 +69,11 @@ LOWER_BODY = ("Hips", "UpperLeg_L", "LowerLeg_L", "Foot_L", "Toes_L", "UpperLeg_
 # Extra weight of the feet in the velocity and acceleration losses (the
 # pops at lift-off and touch-down are the feet's).
 FEET_WEIGHT = 3.0
+# Extra weight of the arms in the velocity and acceleration losses: the
+# first model's arms swung about 0.7x the mocap's (a floaty upper body).
+# Off (1.0) unless asked (`--arms-weight`), so earlier runs stay as they were.
+ARMS = ("LowerArm_L", "Hand_L", "LowerArm_R", "Hand_R")
+WARM_START_RAMP_STEPS = 100  # steps over which a warm start's learning rate ramps up
 CM = 100.0  # velocities and accelerations per frame are in centimetres
 
 
@@ -126,6 +138,9 @@ class Trainer:
         jw = torch.ones(J)
         for j in list(self.ankles) + list(self.toes):
             jw[j] = FEET_WEIGHT
+        for n in ARMS:
+            if n in names:
+                jw[names.index(n)] = args.arms_weight
         self.joint_weight = jw / jw.mean()
         self.opt = torch.optim.AdamW(list(self.move.parameters()) + list(self.pose.parameters()), lr=args.lr,
                                      weight_decay=1e-4)
@@ -306,6 +321,11 @@ def main(argv=None):
     if a.resume and ckpt.exists():
         tr.load(torch.load(ckpt, weights_only=False))
         print(f"resumed at step {tr.step}")
+    elif a.init_onnx:
+        from . import init_onnx
+        init_onnx.load(tr, a.init_onnx)
+        if log_path.exists():
+            log_path.unlink()
     elif log_path.exists():
         log_path.unlink()
     train_clips, val_clips = ds.clips(False), ds.clips(True) or ds.clips(False)
@@ -333,11 +353,18 @@ def main(argv=None):
             frac = max(frac, tr.step / a.max_steps)
         if (a.max_steps and tr.step >= a.max_steps) or elapsed >= budget:
             break
-        # Teacher forcing fades out over the first 30% of the budget; the
+        # Teacher forcing fades out over the first 30% of the budget (by
+        # default); the
         # learning rate follows a cosine down to 5%.
-        teacher_p = max(0.0, 1.0 - frac / 0.3)
+        teacher_p = max(0.0, 1.0 - frac / a.teacher_fraction) if a.teacher_fraction > 0 else 0.0
+        lr = a.lr * (0.05 + 0.95 * 0.5 * (1 + math.cos(math.pi * frac)))
+        # A warm start ramps the rate up over its first steps: Adam's first
+        # updates (no gradient statistics yet) move every weight by about
+        # the full rate, which would knock a trained model off its minimum.
+        if a.init_onnx:
+            lr *= min(1.0, (tr.step + 1) / WARM_START_RAMP_STEPS)
         for g in tr.opt.param_groups:
-            g["lr"] = a.lr * (0.05 + 0.95 * 0.5 * (1 + math.cos(math.pi * frac)))
+            g["lr"] = lr
         w = ds.mixed_windows(train_clips, stand_train, a.window, a.batch, rng, a.standing_fraction)
         terms = tr.rollout(w, rng, teacher_p, train=True)
         loss = tr.total(terms)

@@ -98,6 +98,54 @@ fn trainer_smoke_test() {
     }
     eprintln!("trainer smoke: tract vs PyTorch max abs difference {worst:.3e}");
     assert!(worst < 1e-4, "tract differs from PyTorch by {worst}");
+
+    // A warm start from the exported ONNX files (the way a finished run
+    // whose checkpoint is gone continues): the weights read back must
+    // reproduce onnxruntime's outputs (the trainer checks, to 1e-4).
+    let out2 = root.join("model-continued");
+    let o = Command::new(&python)
+        .current_dir(workspace_root())
+        .args(["-m", "training.train", "--data"])
+        .arg(data.with_extension("safetensors"))
+        .arg("--out")
+        .arg(&out2)
+        .arg("--init-onnx")
+        .arg(&out)
+        .args([
+            "--max-steps",
+            "2",
+            "--batch",
+            "4",
+            "--window",
+            "12",
+            "--warmup-frames",
+            "2",
+            "--val-every",
+            "2",
+            "--threads",
+            "1",
+            "--hidden",
+            "32",
+            "--experts",
+            "4",
+            "--teacher-fraction",
+            "0",
+            "--arms-weight",
+            "3",
+            "--lr",
+            "3e-4",
+        ])
+        .output()
+        .expect("run the trainer");
+    let log = format!(
+        "{}\n{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(o.status.success(), "warm start failed:\n{log}");
+    assert!(log.contains("init-onnx: weights of"), "{log}");
+    Model::from_dir(&out2).expect("the continued model loads in tract");
+
     let mut p = GeneratorParams::walk();
     p.duration_secs = 2.0;
     p.style = None;

@@ -194,7 +194,7 @@ fn metrics_header() -> String {
 }
 
 /// The motion measures' columns: (header, unit, value).
-fn motion_columns(r: &MotionReport) -> [(&'static str, &'static str, Option<f64>); 12] {
+fn motion_columns(r: &MotionReport) -> [(&'static str, &'static str, Option<f64>); 13] {
     [
         ("feet99", "cm/f2", r.feet_accel_p99_cm_per_frame2),
         ("feet99x", "", r.feet_accel_p99_ratio),
@@ -205,6 +205,7 @@ fn motion_columns(r: &MotionReport) -> [(&'static str, &'static str, Option<f64>
         ("hands99x", "", r.hands_accel_p99_ratio),
         ("spreadx", "", r.joint_velocity_spread_ratio),
         ("rundrift", "cm/m", r.run_drift_cm_per_m),
+        ("settle", "s", r.start_settle_secs),
         ("st.hips", "cm/s", r.standing_hips_speed_cm_per_s),
         ("st.feet", "cm/f", r.standing_feet_move_cm_per_frame),
         ("st.hands", "below", r.standing_hands_below_chest),

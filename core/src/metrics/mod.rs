@@ -11,6 +11,7 @@ pub mod motion;
 pub mod noise;
 pub mod parts;
 pub mod series;
+pub mod settle;
 pub mod smoothness;
 pub mod standing;
 #[cfg(test)]
@@ -165,8 +166,9 @@ impl ClipMeasures {
 }
 
 /// [`evaluate`] and [`measure_motion`] of `output` against the `inputs`
-/// made from `mocap`; a run take (by the mocap's name, [`is_run_take`])
-/// also counts its root drift as run drift.
+/// made from `mocap`, and how soon it settles into the mocap's pace
+/// ([`settle::start_settle_secs`]); a run take (by the mocap's name,
+/// [`is_run_take`]) also counts its root drift as run drift.
 pub fn measure(
     output: &Motion,
     inputs: &[InputFrame],
@@ -180,6 +182,9 @@ pub fn measure(
         && let Some(d) = sums.root_drift()
     {
         motion.push_run_drift(d);
+    }
+    if let Some(s) = settle::start_settle_secs(&out.origin, &mocap_feats.origin, output.fps()) {
+        motion.push_start_settle(s);
     }
     Ok(ClipMeasures { sums, motion })
 }

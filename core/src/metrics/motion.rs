@@ -38,6 +38,8 @@ pub struct MotionPool {
     speeds: Spread,
     standing: Standing,
     run_drift: Mean,
+    /// One per clip measured ([`super::settle::start_settle_secs`]).
+    start_settle_secs: Vec<f64>,
 }
 
 /// Measures one motion (a synthesized one, or the mocap itself) under the
@@ -96,6 +98,7 @@ pub fn measure_motion(
         speeds,
         standing,
         run_drift: Mean::default(),
+        start_settle_secs: Vec::new(),
     })
 }
 
@@ -108,6 +111,13 @@ impl MotionPool {
         self.speeds.add(&o.speeds);
         self.standing.add(&o.standing);
         self.run_drift.add(&o.run_drift);
+        self.start_settle_secs
+            .extend_from_slice(&o.start_settle_secs);
+    }
+
+    /// Counts a clip's time to settle into the mocap's pace.
+    pub fn push_start_settle(&mut self, secs: f64) {
+        self.start_settle_secs.push(secs);
     }
 
     /// Counts a run take's root drift (cm per metre of the mocap's path).
@@ -163,6 +173,10 @@ impl MotionPool {
             joint_velocity_spread_cm_per_frame: spread,
             joint_velocity_spread_ratio: div(spread, mocap.speeds.std()),
             run_drift_cm_per_m: self.run_drift.value(),
+            start_settle_secs: (!self.start_settle_secs.is_empty()).then(|| {
+                self.start_settle_secs.iter().sum::<f64>() / self.start_settle_secs.len() as f64
+            }),
+            start_settle_worst_secs: self.start_settle_secs.iter().copied().reduce(f64::max),
             standing_frames: self.standing.frames(),
             standing_hips_speed_cm_per_s: self.standing.hips_speed_cm_per_s.value(),
             standing_feet_move_cm_per_frame: self.standing.feet_move_cm_per_frame.value(),
@@ -200,6 +214,11 @@ pub struct MotionReport {
     pub joint_velocity_spread_ratio: Option<f64>,
     /// Root drift (cm/m) over the run and dash takes only.
     pub run_drift_cm_per_m: Option<f64>,
+    /// Seconds until the travel speed is the mocap's (within 15 % over half
+    /// a second, for a second on; see [`super::settle`]): mean over clips.
+    pub start_settle_secs: Option<f64>,
+    /// The slowest clip's.
+    pub start_settle_worst_secs: Option<f64>,
     /// Frames where the input has both feet in contact.
     pub standing_frames: usize,
     pub standing_hips_speed_cm_per_s: Option<f64>,
@@ -209,7 +228,7 @@ pub struct MotionReport {
 }
 
 /// The keys of [`MotionReport`] in JSON, in order.
-pub const MOTION_KEYS: [&str; 16] = [
+pub const MOTION_KEYS: [&str; 18] = [
     "feet_accel_p99_cm_per_frame2",
     "feet_accel_p99_ratio",
     "feet_jump_max_cm",
@@ -222,6 +241,8 @@ pub const MOTION_KEYS: [&str; 16] = [
     "joint_velocity_spread_cm_per_frame",
     "joint_velocity_spread_ratio",
     "run_drift_cm_per_m",
+    "start_settle_secs",
+    "start_settle_worst_secs",
     "standing_frames",
     "standing_hips_speed_cm_per_s",
     "standing_feet_move_cm_per_frame",

@@ -21,8 +21,8 @@ use std::time::Instant;
 
 use super::stream::{Stream, StreamState, SynthFrame};
 use super::{
-    Model, Progress, Start, SynthError, SynthOptions, SynthRequest, Synthesis, foot_lock,
-    motion_from_frames, stand_hold, target_ahead,
+    Model, Progress, Start, SynthError, SynthOptions, SynthRequest, Synthesis, facing_fitted,
+    foot_lock, motion_from_frames, stand_hold, target_ahead, travel, travel_offsets,
 };
 use crate::features::InputFrame;
 use crate::mocap_session::session_inputs;
@@ -234,7 +234,11 @@ fn result(
     let network_time = start_time.elapsed();
     let cleaned = if options.foot_lock {
         let contacts = crate::features::contact_flags(inputs);
-        let held = stand_hold(&raw, &model.rig, inputs).map_err(SynthError::FootLock)?;
+        let turned = facing_fitted(frames, &raw, inputs).map_err(SynthError::FootLock)?;
+        let posed = motion_from_frames(model, &turned, name, model.meta.fps);
+        let travelled = travel::moved(&posed, &travel_offsets(&turned, inputs))
+            .map_err(SynthError::FootLock)?;
+        let held = stand_hold(&travelled, &model.rig, inputs).map_err(SynthError::FootLock)?;
         foot_lock(&held, &model.rig, &contacts).map_err(SynthError::FootLock)?
     } else {
         raw.clone()

@@ -1,11 +1,18 @@
 //! Foot-lock clean-up after the networks: through every input contact the
 //! foot's ground point is held where it was on average (horizontally; its
 //! height stays the network's), by two-bone IK on the leg, with the foot
-//! keeping its world orientation. The correction fades in before and out
-//! after the contact over [`BLEND_FRAMES`] frames with a smoothstep, whose
-//! velocity and acceleration are zero at both ends, so that engaging and
-//! releasing the lock adds no jump (a linear fade starts and stops the
-//! correction at once, a pop in acceleration).
+//! keeping its world orientation. Outside the contact the correction
+//! fades with a smoothstep, whose velocity and acceleration are zero at
+//! both ends, so that engaging and releasing the lock adds no jump (a
+//! linear fade starts and stops the correction at once, a pop in
+//! acceleration). Two more things keep the foot's motion smooth where the
+//! lock lets go: the correction carries on with the velocity it had at the
+//! contact's edge (inside, it cancels the network's sliding foot; a fade
+//! from a frozen value would start the foot at the network's speed in one
+//! frame; the carry fades over [`BLEND_FRAMES`]), and a large correction
+//! fades over more frames
+//! ([`blend_frames`]: at most [`FADE_CM_PER_FRAME`] a frame, within
+//! [`BLEND_FRAMES`]..=[`MAX_BLEND_FRAMES`]).
 
 use glam::{Quat, Vec3};
 
@@ -13,26 +20,31 @@ use crate::features::runs;
 use crate::rig::Rig;
 use crate::{Motion, Rigid};
 
-/// Frames over which the correction fades in before and out after a contact.
+/// Fewest frames over which the correction fades in before and out after
+/// a contact.
 pub const BLEND_FRAMES: usize = 6;
+/// Most frames of a fade: a large correction fades over more frames, so
+/// that it moves the foot by at most [`FADE_CM_PER_FRAME`] a frame.
+pub const MAX_BLEND_FRAMES: usize = 16;
+/// Largest mean speed (cm/frame) at which a fading correction moves the foot.
+pub const FADE_CM_PER_FRAME: f32 = 1.5;
+/// Largest velocity (cm/frame) of the correction that carries on past a
+/// contact's edge (a guard: inside a contact it is the network foot's
+/// sliding, a few cm a frame where a run's foot lands).
+pub const MAX_CARRY_CM_PER_FRAME: f32 = 8.0;
 
-/// Weight of the correction `k` frames outside a contact (k >= 1):
-/// smoothstep from 1 at the contact to 0 at `BLEND_FRAMES + 1` frames away.
-fn fade(k: usize) -> f32 {
-    let x = 1.0 - k as f32 / (BLEND_FRAMES + 1) as f32;
-    x * x * (3.0 - 2.0 * x)
+/// Frames over which a correction of `length` metres fades.
+fn blend_frames(length: f32) -> usize {
+    let frames = (length * 100.0 / FADE_CM_PER_FRAME).ceil() as usize;
+    frames.clamp(BLEND_FRAMES, MAX_BLEND_FRAMES)
 }
 
-/// Weight of the lock at frame `f` for a contact over frames `a..b`: 1
-/// inside it, fading outside it over [`BLEND_FRAMES`].
-fn lock_weight(f: usize, a: usize, b: usize) -> f32 {
-    if f < a {
-        fade(a - f)
-    } else if f >= b {
-        fade(f + 1 - b)
-    } else {
-        1.0
-    }
+/// Weight of the correction `k` frames outside a contact (k >= 1) for a
+/// fade over `frames`: smoothstep from 1 at the contact to 0 at
+/// `frames + 1` frames away.
+fn fade(k: usize, frames: usize) -> f32 {
+    let x = (1.0 - k as f32 / (frames + 1) as f32).max(0.0);
+    x * x * (3.0 - 2.0 * x)
 }
 
 /// Returns a copy of `motion` with the feet locked through `contacts`
@@ -65,14 +77,44 @@ pub fn foot_lock(motion: &Motion, rig: &Rig, contacts: &[Vec<bool>; 2]) -> crate
         };
         // Horizontal offset to apply at each frame (weight, offset).
         let mut offset = vec![(0.0f32, Vec3::ZERO); n];
-        for (a, b) in runs(&contacts[k][..n.min(contacts[k].len())], true) {
+        let spans = runs(&contacts[k][..n.min(contacts[k].len())], true);
+        for (i, &(a, b)) in spans.iter().enumerate() {
             let lock = (a..b).map(mid).sum::<Vec3>() / (b - a) as f32;
-            for f in a.saturating_sub(BLEND_FRAMES)..(b + BLEND_FRAMES).min(n) {
-                let w = lock_weight(f, a, b);
-                // Frames inside a contact win over fades of a neighbour.
-                if w > offset[f].0 {
-                    let anchor = mid(f.clamp(a, b - 1));
-                    offset[f] = (w, (lock - anchor) * w);
+            for f in a..b {
+                offset[f] = (1.0, lock - mid(f));
+            }
+            // Outside the contact the correction carries on with the
+            // velocity it had at the contact's edge (the foot's velocity
+            // stays continuous), that carry fading over BLEND_FRAMES, while
+            // the correction itself fades over `blend_frames`, within the
+            // frames to the neighbouring contact. Where the fades of two
+            // contacts meet (a short swing) they add up; a switch from one
+            // to the other would make the foot jump in mid-air.
+            // (The take's own ends do not shorten a fade: it is cut there.)
+            let before = if i > 0 {
+                a - spans[i - 1].1
+            } else {
+                usize::MAX
+            };
+            let after = spans.get(i + 1).map_or(usize::MAX, |s| s.0 - b);
+            let edges = [
+                (a, (a + 1).min(b - 1), -1isize, before),
+                (b - 1, b.saturating_sub(2).max(a), 1, after),
+            ];
+            for (edge, inner, dir, gap) in edges {
+                let d = lock - mid(edge);
+                let v = (d - (lock - mid(inner))).clamp_length_max(MAX_CARRY_CM_PER_FRAME / 100.0);
+                let frames = blend_frames(d.length()).min(gap);
+                for kk in 1..=frames {
+                    let f = edge as isize + dir * kk as isize;
+                    if f < 0 || f >= n as isize {
+                        break;
+                    }
+                    let f = f as usize;
+                    let w = fade(kk, frames);
+                    let carry = v * kk as f32 * fade(kk, BLEND_FRAMES.min(frames));
+                    let (w0, d0) = offset[f];
+                    offset[f] = (w0.max(w), d0 + d * w + carry);
                 }
             }
         }

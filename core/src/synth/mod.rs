@@ -2,22 +2,27 @@
 //! per-frame network inputs ([`crate::mocap_session::session_inputs`]), the
 //! movement and pose networks run frame by frame ([`Stream`]), the states
 //! are posed on the model's skeleton (bone lengths exact), and an optional
-//! clean-up holds the body where the session stands ([`stand_hold`]) and
-//! planted feet in place ([`foot_lock`]).
+//! clean-up turns the body to the steering's facing ([`facing_fitted`]),
+//! makes it travel as far as the planted feet say ([`travel_offsets`]),
+//! holds it where the session stands ([`stand_hold`])
+//! and planted feet in place ([`foot_lock`]).
 
 mod cache;
+mod facing;
 mod footlock;
 pub mod inputs;
 mod model;
 mod onnx;
 mod standhold;
 mod stream;
+mod travel;
 
 use std::time::Duration;
 
 use glam::{Quat, Vec3};
 
 pub use cache::{CHECKPOINT_FRAMES, PREVIEW_FRAMES, SynthCache};
+pub use facing::{FACING_SMOOTH_FRAMES, facing_fitted};
 pub use footlock::{BLEND_FRAMES, foot_lock};
 pub use model::{
     CONTACT_DIM, CheckedMeta, MetaShapes, Model, ModelError, ModelFiles, ModelMeta, RawNetworks,
@@ -25,6 +30,7 @@ pub use model::{
 };
 pub use standhold::{RAMP_FRAMES, stand_hold};
 pub use stream::{Stream, StreamState, SynthFrame};
+pub use travel::{SMOOTH_STEPS, travel_offsets};
 
 use crate::features::InputFrame;
 use crate::session::Session;
@@ -73,8 +79,8 @@ pub type Preview<'a> = &'a dyn Fn(Synthesis);
 /// Options of a whole-take synthesis.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SynthOptions {
-    /// Run the clean-up, the stand hold then the foot lock (the raw output
-    /// is kept as well).
+    /// Run the clean-up, the facing and travel fits, the stand hold then
+    /// the foot lock (the raw output is kept as well).
     pub foot_lock: bool,
 }
 
@@ -89,8 +95,8 @@ impl Default for SynthOptions {
 pub struct Synthesis {
     /// Straight from the networks.
     pub raw: Motion,
-    /// After the clean-up, stand hold and foot lock (equal to `raw` when it
-    /// is off).
+    /// After the clean-up: facing and travel fits, stand hold and foot lock
+    /// (equal to `raw` when it is off).
     pub cleaned: Motion,
     /// The per-frame network inputs that were used.
     pub inputs: Vec<InputFrame>,

@@ -19,6 +19,7 @@ use glam::Vec3;
 use crate::features::{InputFrame, runs};
 use crate::rig::Rig;
 use crate::session::pauses::stands;
+use crate::synth::travel::moved;
 use crate::{Motion, Rigid};
 
 /// Frames over which the hold engages after a stand starts and releases
@@ -42,7 +43,6 @@ pub fn stand_hold(motion: &Motion, rig: &Rig, inputs: &[InputFrame]) -> crate::R
     if spans.is_empty() {
         return Ok(motion.clone());
     }
-    let sk = motion.skeleton();
     let mut world: Vec<Rigid> = Vec::new();
     let hips: Vec<Vec3> = (0..n)
         .map(|f| {
@@ -70,16 +70,6 @@ pub fn stand_hold(motion: &Motion, rig: &Rig, inputs: &[InputFrame]) -> crate::R
     }
     offset[next..].iter_mut().for_each(|o| *o = removed);
 
-    let roots: Vec<usize> = (0..sk.len()).filter(|&j| sk.parent(j).is_none()).collect();
-    let mut translations = Vec::with_capacity(n * sk.len());
-    let mut rotations = Vec::with_capacity(n * sk.len());
-    for (f, o) in offset.iter().enumerate() {
-        let start = translations.len();
-        translations.extend_from_slice(motion.translations(f));
-        for &r in &roots {
-            translations[start + r] -= *o;
-        }
-        rotations.extend_from_slice(motion.rotations(f));
-    }
-    motion.with_tracks(translations, rotations)
+    let back: Vec<Vec3> = offset.iter().map(|o| -*o).collect();
+    moved(motion, &back)
 }
