@@ -6,8 +6,9 @@
 # 2. stage 1: training from scratch on one CPU thread (PyTorch, the venv of
 #    tools/install-trainer.sh) for MINUTES (default 85) into RUN_DIR/stage1;
 # 3. stage 2: a warm start from stage 1's ONNX files for MINUTES_2 (default
-#    100; 0 skips it) at a lower learning rate, without teacher forcing,
-#    with the arms weighted up in the velocity losses, into RUN_DIR/model.
+#    35, so that both stages take the 2 hours of issue #13; 0 skips it) at a
+#    lower learning rate, without teacher forcing, with the arms weighted up
+#    in the velocity losses, into RUN_DIR/model.
 #    Each stage keeps checkpoints: run the same command again to resume a
 #    stopped run (a finished stage is skipped);
 # 4. the ONNX files and metadata land in RUN_DIR/model; copy them into
@@ -18,7 +19,7 @@ repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$repo"
 run=${1:-$repo/target/train-run}
 minutes=${2:-85}
-minutes2=${3:-100}
+minutes2=${3:-35}
 data=${FINGERWALK_DATA:-$repo/../shared/data}
 for d in bandai-namco-locomotion bandai-namco-standing; do
     [ -d "$data/$d/train" ] || { echo "train-model: $data/$d/train not found (set FINGERWALK_DATA)" >&2; exit 1; }

@@ -11,6 +11,7 @@
 
 mod common;
 
+use std::path::Path;
 use std::process::Command;
 
 use fingerwalk_core::generator::{GeneratorParams, generate};
@@ -23,6 +24,42 @@ fn f32s(v: &serde_json::Value) -> Vec<f32> {
         .iter()
         .map(|x| x.as_f64().expect("number") as f32)
         .collect()
+}
+
+/// Runs the trainer on the tiny dataset `data` (.safetensors beside it)
+/// with a tiny network into `out`: (success, stdout and stderr).
+fn train(python: &Path, data: &Path, out: &Path, extra: &[&str]) -> (bool, String) {
+    let o = Command::new(python)
+        .current_dir(workspace_root())
+        .args(["-m", "training.train", "--data"])
+        .arg(data.with_extension("safetensors"))
+        .arg("--out")
+        .arg(out)
+        .args([
+            "--batch",
+            "4",
+            "--window",
+            "12",
+            "--warmup-frames",
+            "2",
+            "--val-every",
+            "2",
+            "--threads",
+            "1",
+            "--hidden",
+            "32",
+            "--experts",
+            "4",
+        ])
+        .args(extra)
+        .output()
+        .expect("run the trainer");
+    let log = format!(
+        "{}\n{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    (o.status.success(), log)
 }
 
 #[test]
@@ -40,38 +77,8 @@ fn trainer_smoke_test() {
     let data = root.join("tiny");
     common::make_dataset(&clips, &data, &["--val-fraction", "0.5"]);
     let out = root.join("model");
-    let o = Command::new(&python)
-        .current_dir(workspace_root())
-        .args(["-m", "training.train", "--data"])
-        .arg(data.with_extension("safetensors"))
-        .arg("--out")
-        .arg(&out)
-        .args([
-            "--max-steps",
-            "3",
-            "--batch",
-            "4",
-            "--window",
-            "12",
-            "--warmup-frames",
-            "2",
-            "--val-every",
-            "2",
-            "--threads",
-            "1",
-            "--hidden",
-            "32",
-            "--experts",
-            "4",
-        ])
-        .output()
-        .expect("run the trainer");
-    let log = format!(
-        "{}\n{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    assert!(o.status.success(), "trainer failed:\n{log}");
+    let (ok, log) = train(&python, &data, &out, &["--max-steps", "3"]);
+    assert!(ok, "trainer failed:\n{log}");
     assert!(log.contains("ONNX vs PyTorch"), "{log}");
 
     // tract from Rust against the PyTorch outputs recorded by the export.
@@ -103,46 +110,25 @@ fn trainer_smoke_test() {
     // whose checkpoint is gone continues): the weights read back must
     // reproduce onnxruntime's outputs (the trainer checks, to 1e-4).
     let out2 = root.join("model-continued");
-    let o = Command::new(&python)
-        .current_dir(workspace_root())
-        .args(["-m", "training.train", "--data"])
-        .arg(data.with_extension("safetensors"))
-        .arg("--out")
-        .arg(&out2)
-        .arg("--init-onnx")
-        .arg(&out)
-        .args([
+    let init = out.to_string_lossy().into_owned();
+    let (ok, log) = train(
+        &python,
+        &data,
+        &out2,
+        &[
             "--max-steps",
             "2",
-            "--batch",
-            "4",
-            "--window",
-            "12",
-            "--warmup-frames",
-            "2",
-            "--val-every",
-            "2",
-            "--threads",
-            "1",
-            "--hidden",
-            "32",
-            "--experts",
-            "4",
+            "--init-onnx",
+            &init,
             "--teacher-fraction",
             "0",
             "--arms-weight",
             "3",
             "--lr",
             "3e-4",
-        ])
-        .output()
-        .expect("run the trainer");
-    let log = format!(
-        "{}\n{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
+        ],
     );
-    assert!(o.status.success(), "warm start failed:\n{log}");
+    assert!(ok, "warm start failed:\n{log}");
     assert!(log.contains("init-onnx: weights of"), "{log}");
     Model::from_dir(&out2).expect("the continued model loads in tract");
 
