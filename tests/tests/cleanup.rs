@@ -93,3 +93,40 @@ fn the_foot_lock_adds_no_pop_where_it_lets_go() {
         );
     }
 }
+
+/// Mean distance (cm) over the input's contacts between where the motion's
+/// feet are on the pad (its character frame) and where the session says.
+fn placement_cm(m: &Motion, s: &Synthesis) -> f32 {
+    let feats = fingerwalk_core::features::compute(m).unwrap();
+    let (mut sum, mut count) = (0.0, 0.0);
+    for (t, input) in s.inputs.iter().enumerate().take(feats.frame_count()) {
+        for k in 0..2 {
+            if input.contact[k] {
+                sum += (feats.foot_pad[k][t] - input.pad[k]).length() * 100.0;
+                count += 1.0;
+            }
+        }
+    }
+    sum / count
+}
+
+#[test]
+fn planted_feet_land_where_the_session_puts_them() {
+    for p in [GeneratorParams::walk(), GeneratorParams::walk_with_turn()] {
+        let p = GeneratorParams {
+            duration_secs: 8.0,
+            ..p
+        };
+        let s = synthesize(&p);
+        let (raw, cleaned) = (placement_cm(&s.raw, &s), placement_cm(&s.cleaned, &s));
+        eprintln!(
+            "{:?}: foot placement networks {raw:.2} cm, cleaned {cleaned:.2} cm",
+            p.gait
+        );
+        assert!(
+            cleaned < 2.0 && cleaned < raw,
+            "{:?}: feet {cleaned:.2} cm from the session's pads (networks {raw:.2} cm)",
+            p.gait
+        );
+    }
+}

@@ -22,9 +22,11 @@ use std::time::Instant;
 use super::stream::{Stream, StreamState, SynthFrame};
 use super::{
     Model, Progress, Start, SynthError, SynthOptions, SynthRequest, Synthesis, facing_fitted,
-    foot_lock, motion_from_frames, stand_hold, target_ahead, travel, travel_offsets,
+    foot_lock_to, motion_from_frames, stand_offsets, target_ahead, travel, travel_offsets,
 };
-use crate::features::InputFrame;
+use glam::Vec3;
+
+use crate::features::{InputFrame, character_frame, from_pad};
 use crate::mocap_session::session_inputs;
 
 /// Frames between two kept stream states (one second at 30 fps).
@@ -236,10 +238,25 @@ fn result(
         let contacts = crate::features::contact_flags(inputs);
         let turned = facing_fitted(frames, &raw, inputs).map_err(SynthError::FootLock)?;
         let posed = motion_from_frames(model, &turned, name, model.meta.fps);
-        let travelled = travel::moved(&posed, &travel_offsets(&turned, inputs))
-            .map_err(SynthError::FootLock)?;
-        let held = stand_hold(&travelled, &model.rig, inputs).map_err(SynthError::FootLock)?;
-        foot_lock(&held, &model.rig, &contacts).map_err(SynthError::FootLock)?
+        let travel = travel_offsets(&turned, inputs);
+        let travelled = travel::moved(&posed, &travel).map_err(SynthError::FootLock)?;
+        let hold = stand_offsets(&travelled, &model.rig, inputs);
+        let held = travel::moved(&travelled, &hold).map_err(SynthError::FootLock)?;
+        // Where the session's pads put the feet, through the body's final
+        // character frames.
+        let spots: [Vec<Vec3>; 2] = [0, 1].map(|k| {
+            turned
+                .iter()
+                .zip(inputs)
+                .enumerate()
+                .map(|(t, (f, i))| {
+                    let shift = travel.get(t).copied().unwrap_or_default()
+                        + hold.get(t).copied().unwrap_or_default();
+                    character_frame(f.origin + shift, f.yaw).transform_point(from_pad(i.pad[k]))
+                })
+                .collect()
+        });
+        foot_lock_to(&held, &model.rig, &contacts, Some(&spots)).map_err(SynthError::FootLock)?
     } else {
         raw.clone()
     };

@@ -23,12 +23,12 @@ use glam::{Quat, Vec3};
 
 pub use cache::{CHECKPOINT_FRAMES, PREVIEW_FRAMES, SynthCache};
 pub use facing::{FACING_SMOOTH_FRAMES, facing_fitted};
-pub use footlock::{BLEND_FRAMES, foot_lock};
+pub use footlock::{BLEND_FRAMES, PAD_SHARE, foot_lock, foot_lock_to};
 pub use model::{
     CONTACT_DIM, CheckedMeta, MetaShapes, Model, ModelError, ModelFiles, ModelMeta, RawNetworks,
     TARGET_DIM, builtin_files,
 };
-pub use standhold::{RAMP_FRAMES, stand_hold};
+pub use standhold::{RAMP_FRAMES, stand_hold, stand_offsets};
 pub use stream::{Stream, StreamState, SynthFrame};
 pub use travel::{SMOOTH_STEPS, travel_offsets};
 

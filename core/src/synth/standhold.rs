@@ -37,11 +37,17 @@ fn weight(k: usize) -> f32 {
 /// (the per-frame inputs it was synthesized from); a motion without stands
 /// comes back unchanged.
 pub fn stand_hold(motion: &Motion, rig: &Rig, inputs: &[InputFrame]) -> crate::Result<Motion> {
+    moved(motion, &stand_offsets(motion, rig, inputs))
+}
+
+/// The horizontal offset [`stand_hold`] moves each frame's body by (zero
+/// everywhere for a motion without stands).
+pub fn stand_offsets(motion: &Motion, rig: &Rig, inputs: &[InputFrame]) -> Vec<Vec3> {
     let n = motion.frame_count();
     let stand = stands(&inputs[..inputs.len().min(n)], motion.fps());
     let spans = runs(&stand, true);
     if spans.is_empty() {
-        return Ok(motion.clone());
+        return vec![Vec3::ZERO; n];
     }
     let mut world: Vec<Rigid> = Vec::new();
     let hips: Vec<Vec3> = (0..n)
@@ -70,6 +76,5 @@ pub fn stand_hold(motion: &Motion, rig: &Rig, inputs: &[InputFrame]) -> crate::R
     }
     offset[next..].iter_mut().for_each(|o| *o = removed);
 
-    let back: Vec<Vec3> = offset.iter().map(|o| -*o).collect();
-    moved(motion, &back)
+    offset.iter().map(|o| -*o).collect()
 }
