@@ -21,8 +21,9 @@ use std::time::Instant;
 
 use super::stream::{Stream, StreamState, SynthFrame};
 use super::{
-    Model, Progress, Start, SynthError, SynthOptions, SynthRequest, Synthesis, facing_fitted,
-    foot_lock_to, motion_from_frames, stand_offsets, target_ahead, travel, travel_offsets,
+    Model, Progress, Start, SynthError, SynthOptions, SynthRequest, Synthesis, eased_start,
+    facing_fitted, foot_lock_to, motion_from_frames, stand_offsets, target_ahead, travel,
+    travel_offsets,
 };
 use glam::Vec3;
 
@@ -101,16 +102,13 @@ impl SynthCache {
         } else {
             session.metadata().name.clone()
         };
+        let take = Take {
+            name: &name,
+            options: request.options,
+            from_standing: request.start.is_none(),
+        };
         let finish = |frames: &[SynthFrame], inputs: &[InputFrame], exact_until: Option<usize>| {
-            result(
-                model,
-                frames,
-                inputs,
-                &name,
-                request.options,
-                start_time,
-                exact_until,
-            )
+            result(model, frames, inputs, &take, start_time, exact_until)
         };
         let preview = request.preview.map(|show| {
             move |frames: &[SynthFrame], inputs: &[InputFrame], exact: usize| {
@@ -221,22 +219,37 @@ impl SynthCache {
     }
 }
 
-/// The synthesis result of `frames` (raw, posed, and cleaned by the foot
-/// lock when asked).
+/// What a take's result is made with, besides its frames and inputs.
+struct Take<'a> {
+    name: &'a str,
+    options: SynthOptions,
+    /// The take starts from the model's standing pose (not a clip's
+    /// frame), so its first frames are eased in ([`eased_start`]).
+    from_standing: bool,
+}
+
+/// The synthesis result of `frames` (raw, posed, and cleaned when asked).
 fn result(
     model: &Model,
     frames: &[SynthFrame],
     inputs: &[InputFrame],
-    name: &str,
-    options: SynthOptions,
+    take: &Take<'_>,
     start_time: Instant,
     exact_until: Option<usize>,
 ) -> Result<Synthesis, SynthError> {
+    let name = take.name;
     let raw = motion_from_frames(model, frames, name, model.meta.fps);
     let network_time = start_time.elapsed();
-    let cleaned = if options.foot_lock {
+    let cleaned = if take.options.foot_lock {
         let contacts = crate::features::contact_flags(inputs);
-        let turned = facing_fitted(frames, &raw, inputs).map_err(SynthError::FootLock)?;
+        let (eased, eased_motion) = if take.from_standing {
+            let eased = eased_start(frames);
+            let posed = motion_from_frames(model, &eased, name, model.meta.fps);
+            (eased, posed)
+        } else {
+            (frames.to_vec(), raw.clone())
+        };
+        let turned = facing_fitted(&eased, &eased_motion, inputs).map_err(SynthError::FootLock)?;
         let posed = motion_from_frames(model, &turned, name, model.meta.fps);
         let travel = travel_offsets(&turned, inputs);
         let travelled = travel::moved(&posed, &travel).map_err(SynthError::FootLock)?;

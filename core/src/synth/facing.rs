@@ -1,4 +1,4 @@
-//! Facing fit, the first clean-up step: the body faces where the session's
+//! Facing fit, the clean-up step after the start ease: the body faces where the session's
 //! steering says. The movement network turns toward the target facing
 //! loosely (it sees the target a few frames ahead, clamped), and its
 //! facing lags or leads by about a degree on average on the validation

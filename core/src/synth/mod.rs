@@ -2,12 +2,14 @@
 //! per-frame network inputs ([`crate::mocap_session::session_inputs`]), the
 //! movement and pose networks run frame by frame ([`Stream`]), the states
 //! are posed on the model's skeleton (bone lengths exact), and an optional
-//! clean-up turns the body to the steering's facing ([`facing_fitted`]),
+//! clean-up eases a take out of the standing pose ([`eased_start`]), turns
+//! the body to the steering's facing ([`facing_fitted`]),
 //! makes it travel as far as the planted feet say ([`travel_offsets`]),
 //! holds it where the session stands ([`stand_hold`])
 //! and planted feet in place ([`foot_lock`]).
 
 mod cache;
+mod ease;
 mod facing;
 mod footlock;
 pub mod inputs;
@@ -22,6 +24,7 @@ use std::time::Duration;
 use glam::{Quat, Vec3};
 
 pub use cache::{CHECKPOINT_FRAMES, PREVIEW_FRAMES, SynthCache};
+pub use ease::{EASE_FRAMES, eased_start};
 pub use facing::{FACING_SMOOTH_FRAMES, facing_fitted};
 pub use footlock::{BLEND_FRAMES, PAD_SHARE, foot_lock, foot_lock_to};
 pub use model::{
@@ -79,8 +82,8 @@ pub type Preview<'a> = &'a dyn Fn(Synthesis);
 /// Options of a whole-take synthesis.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SynthOptions {
-    /// Run the clean-up, the facing and travel fits, the stand hold then
-    /// the foot lock (the raw output is kept as well).
+    /// Run the clean-up, the start ease, the facing and travel fits, the
+    /// stand hold then the foot lock (the raw output is kept as well).
     pub foot_lock: bool,
 }
 
