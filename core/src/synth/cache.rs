@@ -21,13 +21,10 @@ use std::time::Instant;
 
 use super::stream::{Stream, StreamState, SynthFrame};
 use super::{
-    Model, Progress, Start, SynthError, SynthOptions, SynthRequest, Synthesis, eased_start,
-    facing_fitted, foot_lock_to, motion_from_frames, stand_offsets, target_ahead, travel,
-    travel_offsets,
+    Model, Progress, Start, SynthError, SynthOptions, SynthRequest, Synthesis, clean_up,
+    motion_from_frames, target_ahead,
 };
-use glam::Vec3;
-
-use crate::features::{InputFrame, character_frame, from_pad};
+use crate::features::InputFrame;
 use crate::mocap_session::session_inputs;
 
 /// Frames between two kept stream states (one second at 30 fps).
@@ -224,7 +221,7 @@ struct Take<'a> {
     name: &'a str,
     options: SynthOptions,
     /// The take starts from the model's standing pose (not a clip's
-    /// frame), so its first frames are eased in ([`eased_start`]).
+    /// frame), so its first frames are eased in ([`super::eased_start`]).
     from_standing: bool,
 }
 
@@ -241,35 +238,7 @@ fn result(
     let raw = motion_from_frames(model, frames, name, model.meta.fps);
     let network_time = start_time.elapsed();
     let cleaned = if take.options.foot_lock {
-        let contacts = crate::features::contact_flags(inputs);
-        let (eased, eased_motion) = if take.from_standing {
-            let eased = eased_start(frames);
-            let posed = motion_from_frames(model, &eased, name, model.meta.fps);
-            (eased, posed)
-        } else {
-            (frames.to_vec(), raw.clone())
-        };
-        let turned = facing_fitted(&eased, &eased_motion, inputs).map_err(SynthError::FootLock)?;
-        let posed = motion_from_frames(model, &turned, name, model.meta.fps);
-        let travel = travel_offsets(&turned, inputs);
-        let travelled = travel::moved(&posed, &travel).map_err(SynthError::FootLock)?;
-        let hold = stand_offsets(&travelled, &model.rig, inputs);
-        let held = travel::moved(&travelled, &hold).map_err(SynthError::FootLock)?;
-        // Where the session's pads put the feet, through the body's final
-        // character frames.
-        let spots: [Vec<Vec3>; 2] = [0, 1].map(|k| {
-            turned
-                .iter()
-                .zip(inputs)
-                .enumerate()
-                .map(|(t, (f, i))| {
-                    let shift = travel.get(t).copied().unwrap_or_default()
-                        + hold.get(t).copied().unwrap_or_default();
-                    character_frame(f.origin + shift, f.yaw).transform_point(from_pad(i.pad[k]))
-                })
-                .collect()
-        });
-        foot_lock_to(&held, &model.rig, &contacts, Some(&spots)).map_err(SynthError::FootLock)?
+        clean_up(model, frames, inputs, &raw, take.from_standing)?
     } else {
         raw.clone()
     };

@@ -9,6 +9,7 @@
 //! and planted feet in place ([`foot_lock`]).
 
 mod cache;
+mod cleanup;
 mod ease;
 mod facing;
 mod footlock;
@@ -24,6 +25,7 @@ use std::time::Duration;
 use glam::{Quat, Vec3};
 
 pub use cache::{CHECKPOINT_FRAMES, PREVIEW_FRAMES, SynthCache};
+pub use cleanup::clean_up;
 pub use ease::{EASE_FRAMES, eased_start};
 pub use facing::{FACING_SMOOTH_FRAMES, facing_fitted};
 pub use footlock::{BLEND_FRAMES, PAD_SHARE, foot_lock, foot_lock_to};
