@@ -321,13 +321,12 @@ def main(argv=None):
     if a.resume and ckpt.exists():
         tr.load(torch.load(ckpt, weights_only=False))
         print(f"resumed at step {tr.step}")
-    elif a.init_onnx:
-        from . import init_onnx
-        init_onnx.load(tr, a.init_onnx)
+    else:
+        if a.init_onnx:
+            from . import init_onnx
+            init_onnx.load(tr, a.init_onnx)
         if log_path.exists():
             log_path.unlink()
-    elif log_path.exists():
-        log_path.unlink()
     train_clips, val_clips = ds.clips(False), ds.clips(True) or ds.clips(False)
     stand_train = ds.clips(False, True)
     stand_val = ds.clips(True, True) or stand_train

@@ -39,6 +39,7 @@ pub mod session;
 pub mod skeleton;
 pub mod synth;
 pub mod transform;
+pub mod window;
 pub mod work_queue;
 
 pub use error::{Error, Result};

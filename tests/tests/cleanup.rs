@@ -5,10 +5,9 @@
 
 #![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
 
-use fingerwalk_core::features::contact_flags;
+use fingerwalk_core::features::{self, contact_flags};
 use fingerwalk_core::generator::{GeneratorParams, generate};
-use fingerwalk_core::metrics::series::{accel_cm_per_frame2, world_tracks};
-use fingerwalk_core::metrics::smoothness::jump_near_contact_changes;
+use fingerwalk_core::metrics;
 use fingerwalk_core::rig::Rig;
 use fingerwalk_core::synth::{self, Model, Synthesis};
 use fingerwalk_core::{Motion, Rigid};
@@ -31,13 +30,28 @@ fn hips_travel(m: &Motion, a: usize, b: usize) -> f32 {
 }
 
 /// The largest ankle acceleration (cm/frame^2) within 2 frames of a
-/// contact change.
+/// contact change (the eval's measure).
 fn jump(m: &Motion, s: &Synthesis) -> f32 {
-    let rig = Rig::detect(m.skeleton()).unwrap();
-    let tracks = world_tracks(m, &rig.ankles);
-    let acc: Vec<Vec<f32>> = tracks.iter().map(|t| accel_cm_per_frame2(t)).collect();
-    let c = contact_flags(&s.inputs);
-    jump_near_contact_changes([&acc[0], &acc[1]], [&c[0], &c[1]]).unwrap()
+    let feats = features::compute(m).unwrap();
+    let pool = metrics::measure_motion(m, &feats, &s.inputs).unwrap();
+    pool.jumps()[0].near_change_cm.unwrap()
+}
+
+/// The eval's foot placement error (cm): where the motion's feet are on
+/// the pad (its character frame) against where the session says, over the
+/// input's contacts.
+fn placement_cm(m: &Motion, s: &Synthesis) -> f32 {
+    let feats = features::compute(m).unwrap();
+    let sums = metrics::evaluate(m, &s.inputs, m, &feats).unwrap();
+    sums.metrics().foot_placement_error_cm as f32
+}
+
+/// 8 s walks, straight and turning: the networks keep their pace.
+fn walks() -> [GeneratorParams; 2] {
+    [GeneratorParams::walk(), GeneratorParams::walk_with_turn()].map(|p| GeneratorParams {
+        duration_secs: 8.0,
+        ..p
+    })
 }
 
 #[test]
@@ -76,11 +90,7 @@ fn a_run_from_the_standing_pose_covers_the_ground_its_feet_say() {
 /// models/README.md.)
 #[test]
 fn the_foot_lock_adds_no_pop_where_it_lets_go() {
-    for p in [GeneratorParams::walk(), GeneratorParams::walk_with_turn()] {
-        let p = GeneratorParams {
-            duration_secs: 8.0,
-            ..p
-        };
+    for p in walks() {
         let s = synthesize(&p);
         // The foot lock alone, on the networks' output (the travel fit
         // before it moves the body, which the lock then has to follow).
@@ -99,29 +109,9 @@ fn the_foot_lock_adds_no_pop_where_it_lets_go() {
     }
 }
 
-/// Mean distance (cm) over the input's contacts between where the motion's
-/// feet are on the pad (its character frame) and where the session says.
-fn placement_cm(m: &Motion, s: &Synthesis) -> f32 {
-    let feats = fingerwalk_core::features::compute(m).unwrap();
-    let (mut sum, mut count) = (0.0, 0.0);
-    for (t, input) in s.inputs.iter().enumerate().take(feats.frame_count()) {
-        for k in 0..2 {
-            if input.contact[k] {
-                sum += (feats.foot_pad[k][t] - input.pad[k]).length() * 100.0;
-                count += 1.0;
-            }
-        }
-    }
-    sum / count
-}
-
 #[test]
 fn planted_feet_land_where_the_session_puts_them() {
-    for p in [GeneratorParams::walk(), GeneratorParams::walk_with_turn()] {
-        let p = GeneratorParams {
-            duration_secs: 8.0,
-            ..p
-        };
+    for p in walks() {
         let s = synthesize(&p);
         let (raw, cleaned) = (placement_cm(&s.raw, &s), placement_cm(&s.cleaned, &s));
         eprintln!(

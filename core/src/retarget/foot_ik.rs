@@ -11,6 +11,7 @@ use glam::{Quat, Vec3};
 use super::transfer::{Detached, Pose, Travel, detached_bones, place_detached, rest_turns};
 use super::{Character, Humanoid};
 use crate::features::runs;
+use crate::window::centred_mean;
 use crate::{Motion, Rigid, Skeleton};
 
 /// Frames over which the hold fades in before and out after a contact.
@@ -265,9 +266,7 @@ fn lower_hips(
     let peak: Vec<f32> = (0..n)
         .map(|f| drop[window(f)].iter().copied().fold(0.0, f32::max))
         .collect();
-    for f in 0..n {
-        let r = window(f);
-        let mean = peak[r.clone()].iter().sum::<f32>() / r.len() as f32;
+    for (f, mean) in centred_mean(&peak, BLEND_FRAMES).into_iter().enumerate() {
         if mean <= 0.0 {
             continue;
         }

@@ -3,6 +3,8 @@
 //! the foot lock at the session's pads. Each step's module says why it is
 //! there; `models/README.md` what each did to the validation figures.
 
+use std::borrow::Cow;
+
 use glam::Vec3;
 
 use super::stream::SynthFrame;
@@ -25,30 +27,33 @@ pub fn clean_up(
 ) -> Result<Motion, SynthError> {
     let name = raw.name();
     let contacts = crate::features::contact_flags(inputs);
-    let (eased, eased_motion) = if from_standing {
-        let eased = eased_start(frames);
-        let posed = motion_from_frames(model, &eased, name, model.meta.fps);
-        (eased, posed)
+    let eased: Cow<'_, [SynthFrame]> = if from_standing {
+        Cow::Owned(eased_start(frames))
     } else {
-        (frames.to_vec(), raw.clone())
+        Cow::Borrowed(frames)
+    };
+    let eased_motion: Cow<'_, Motion> = if from_standing {
+        Cow::Owned(motion_from_frames(model, &eased, name, model.meta.fps))
+    } else {
+        Cow::Borrowed(raw)
     };
     let turned = facing_fitted(&eased, &eased_motion, inputs).map_err(SynthError::FootLock)?;
     let posed = motion_from_frames(model, &turned, name, model.meta.fps);
     let travel = travel_offsets(&turned, inputs);
     let travelled = travel::moved(&posed, &travel).map_err(SynthError::FootLock)?;
     let hold = stand_offsets(&travelled, &model.rig, inputs);
-    let held = travel::moved(&travelled, &hold).map_err(SynthError::FootLock)?;
+    // Both steps move the body horizontally: one move by their sum.
+    let shift: Vec<Vec3> = travel.iter().zip(&hold).map(|(a, b)| *a + *b).collect();
+    let held = travel::moved(&posed, &shift).map_err(SynthError::FootLock)?;
     // Where the session's pads put the feet, through the body's final
     // character frames.
     let spots: [Vec<Vec3>; 2] = [0, 1].map(|k| {
         turned
             .iter()
             .zip(inputs)
-            .enumerate()
-            .map(|(t, (f, i))| {
-                let shift = travel.get(t).copied().unwrap_or_default()
-                    + hold.get(t).copied().unwrap_or_default();
-                character_frame(f.origin + shift, f.yaw).transform_point(from_pad(i.pad[k]))
+            .zip(&shift)
+            .map(|((f, i), s)| {
+                character_frame(f.origin + *s, f.yaw).transform_point(from_pad(i.pad[k]))
             })
             .collect()
     });

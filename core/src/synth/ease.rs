@@ -40,11 +40,12 @@ mod tests {
     #[test]
     fn the_first_frames_blend_into_the_networks_states() {
         let frames: Vec<SynthFrame> = (0..20)
-            .map(|t| SynthFrame {
-                origin: Vec3::Z * t as f32,
-                yaw: 0.0,
-                state: vec![if t == 0 { 0.0 } else { 1.0 }; 3],
-                expert_weights: Vec::new(),
+            .map(|t| {
+                SynthFrame::at(
+                    Vec3::Z * t as f32,
+                    0.0,
+                    vec![if t == 0 { 0.0 } else { 1.0 }; 3],
+                )
             })
             .collect();
         let eased = eased_start(&frames);

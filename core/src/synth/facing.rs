@@ -12,6 +12,7 @@
 use crate::Motion;
 use crate::features::{self, InputFrame, wrap_angle};
 use crate::synth::stream::SynthFrame;
+use crate::window::centred_mean;
 
 /// Frames of the centred moving average over the facing error (half a
 /// second at 30 fps).
@@ -30,11 +31,10 @@ pub fn facing_fitted(
     let err: Vec<f32> = (0..n)
         .map(|t| wrap_angle(inputs[t].target_yaw - feats.yaw[t]))
         .collect();
-    let r = FACING_SMOOTH_FRAMES / 2;
+    let turn = centred_mean(&err, FACING_SMOOTH_FRAMES / 2);
     let mut out = frames.to_vec();
-    for (t, f) in out.iter_mut().enumerate().take(n) {
-        let (a, b) = (t.saturating_sub(r), (t + r + 1).min(n));
-        f.yaw += err[a..b].iter().sum::<f32>() / (b - a) as f32;
+    for (f, d) in out.iter_mut().zip(turn) {
+        f.yaw += d;
     }
     Ok(out)
 }
@@ -47,12 +47,7 @@ mod tests {
     use crate::metrics::testing::{rest, still};
 
     fn frame(yaw: f32) -> SynthFrame {
-        SynthFrame {
-            origin: Vec3::ZERO,
-            yaw,
-            state: Vec::new(),
-            expert_weights: Vec::new(),
-        }
+        SynthFrame::at(Vec3::ZERO, yaw, Vec::new())
     }
 
     fn target(yaw: f32) -> InputFrame {

@@ -34,14 +34,6 @@ pub const FADE_CM_PER_FRAME: f32 = 1.5;
 /// contact's edge (a guard: inside a contact it is the network foot's
 /// sliding, a few cm a frame where a run's foot lands).
 pub const MAX_CARRY_CM_PER_FRAME: f32 = 8.0;
-/// How far a contact is held from the network's foot toward the session's
-/// pad position ([`foot_lock_to`]): all the way, so that a foot lands where
-/// the finger (or an edit on the timeline) put it. Measured on the
-/// validation takes (from the mocap start): foot placement error 1.38 cm
-/// held where the network put the foot, 0.88 halfway, 0.62 at the pad;
-/// MPJPE 3.25, 3.20, 3.18 cm; the ankle jumps at contact changes the same
-/// (0.91x of the mocap's largest).
-pub const PAD_SHARE: f32 = 1.0;
 
 /// Frames over which a correction of `length` metres fades.
 fn blend_frames(length: f32) -> usize {
@@ -63,10 +55,15 @@ pub fn foot_lock(motion: &Motion, rig: &Rig, contacts: &[Vec<bool>; 2]) -> crate
     foot_lock_to(motion, rig, contacts, None)
 }
 
-/// [`foot_lock`], each contact held part of the way ([`PAD_SHARE`]) from
-/// where the network put the foot toward where the session's pad puts it:
-/// `spots[k][f]` is foot `k`'s pad position at frame `f` in the world
-/// (through the body's character frame at `f`).
+/// [`foot_lock`], each contact held where the session's pad puts the foot
+/// (on average over the contact), so that a foot lands where the finger
+/// (or an edit on the timeline) put it: `spots[k][f]` is foot `k`'s pad
+/// position at frame `f` in the world (through the body's character frame
+/// at `f`). Measured on the validation takes (from the mocap start, the
+/// 12-15 model): foot placement error 1.38 cm held where the network put
+/// the foot, 0.88 halfway to the pad, 0.62 at the pad; MPJPE 3.25, 3.20,
+/// 3.18 cm; the ankle jumps at contact changes the same (0.91x of the
+/// mocap's largest).
 #[allow(clippy::needless_range_loop)] // frame indices address several arrays
 pub fn foot_lock_to(
     motion: &Motion,
@@ -102,11 +99,13 @@ pub fn foot_lock_to(
         let mut offset = vec![(0.0f32, Vec3::ZERO); n];
         let spans = runs(&contacts[k][..n.min(contacts[k].len())], true);
         for (i, &(a, b)) in spans.iter().enumerate() {
-            let mut lock = (a..b).map(mid).sum::<Vec3>() / (b - a) as f32;
-            if let Some(spots) = spots {
-                let pad = (a..b).map(|f| spots[k][f]).sum::<Vec3>() / (b - a) as f32;
-                lock = lock.lerp(Vec3::new(pad.x, 0.0, pad.z), PAD_SHARE);
-            }
+            let lock = match spots {
+                Some(spots) => {
+                    let pad = (a..b).map(|f| spots[k][f]).sum::<Vec3>() / (b - a) as f32;
+                    Vec3::new(pad.x, 0.0, pad.z)
+                }
+                None => (a..b).map(mid).sum::<Vec3>() / (b - a) as f32,
+            };
             for f in a..b {
                 offset[f] = (1.0, lock - mid(f));
             }

@@ -31,6 +31,20 @@ pub struct SynthFrame {
     pub expert_weights: Vec<f32>,
 }
 
+#[cfg(test)]
+impl SynthFrame {
+    /// A frame at `origin` facing `yaw` with `state` and no expert weights
+    /// (for the clean-up's unit tests).
+    pub(crate) fn at(origin: Vec3, yaw: f32, state: Vec<f32>) -> Self {
+        Self {
+            origin,
+            yaw,
+            state,
+            expert_weights: Vec::new(),
+        }
+    }
+}
+
 impl SynthFrame {
     pub fn world_from_character(&self) -> Rigid {
         character_frame(self.origin, self.yaw)

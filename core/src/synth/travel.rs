@@ -21,6 +21,7 @@ use glam::Vec3;
 use crate::Motion;
 use crate::features::{InputFrame, from_pad};
 use crate::synth::stream::SynthFrame;
+use crate::window::centred_mean;
 
 /// Steps of the centred moving average over the per-step corrections.
 pub const SMOOTH_STEPS: usize = 5;
@@ -88,22 +89,11 @@ fn fill(c: &[Option<Vec3>]) -> Vec<Vec3> {
     out
 }
 
-/// Centred moving average over [`SMOOTH_STEPS`] (shorter at the ends).
-fn smooth(c: &[Vec3]) -> Vec<Vec3> {
-    let r = SMOOTH_STEPS / 2;
-    (0..c.len())
-        .map(|i| {
-            let (a, b) = (i.saturating_sub(r), (i + r + 1).min(c.len()));
-            c[a..b].iter().sum::<Vec3>() / (b - a) as f32
-        })
-        .collect()
-}
-
 /// The horizontal offset to add to each frame's body (frame 0 keeps its
 /// place) so that its travel is the one the session's planted feet imply.
 pub fn travel_offsets(frames: &[SynthFrame], inputs: &[InputFrame]) -> Vec<Vec3> {
     let n = frames.len();
-    let steps = smooth(&fill(&step_corrections(frames, inputs)));
+    let steps = centred_mean(&fill(&step_corrections(frames, inputs)), SMOOTH_STEPS / 2);
     let mut out = Vec::with_capacity(n);
     let mut at = Vec3::ZERO;
     for t in 0..n {
@@ -141,12 +131,14 @@ mod tests {
     use glam::Vec2;
 
     fn frame(origin: Vec3, yaw: f32) -> SynthFrame {
-        SynthFrame {
-            origin,
-            yaw,
-            state: Vec::new(),
-            expert_weights: Vec::new(),
-        }
+        SynthFrame::at(origin, yaw, Vec::new())
+    }
+
+    /// `n` frames travelling `pace` metres a frame along +Z.
+    fn straight(n: usize, pace: f32) -> Vec<SynthFrame> {
+        (0..n)
+            .map(|t| frame(Vec3::Z * pace * t as f32, 0.0))
+            .collect()
     }
 
     fn input(left: Option<Vec2>, right: Option<Vec2>) -> InputFrame {
@@ -183,10 +175,7 @@ mod tests {
         let n = 96;
         let inputs = walk(n);
         // The network travels 2 cm/frame where the feet say 3.
-        let frames: Vec<SynthFrame> = (0..n)
-            .map(|t| frame(Vec3::Z * 0.02 * t as f32, 0.0))
-            .collect();
-        let off = travel_offsets(&frames, &inputs);
+        let off = travel_offsets(&straight(n, 0.02), &inputs);
         assert_eq!(off[0], Vec3::ZERO);
         for t in 1..n {
             let pace = (off[t] - off[t - 1]).z;
@@ -199,10 +188,7 @@ mod tests {
     fn a_network_on_the_session_s_pace_is_left_alone() {
         let n = 96;
         let inputs = walk(n);
-        let frames: Vec<SynthFrame> = (0..n)
-            .map(|t| frame(Vec3::Z * 0.03 * t as f32, 0.0))
-            .collect();
-        let off = travel_offsets(&frames, &inputs);
+        let off = travel_offsets(&straight(n, 0.03), &inputs);
         assert!(off.iter().all(|o| o.length() < 1e-5), "{:?}", off[n - 1]);
     }
 
@@ -228,7 +214,7 @@ mod tests {
 
     #[test]
     fn no_planted_foot_means_no_correction() {
-        let frames: Vec<SynthFrame> = (0..10).map(|t| frame(Vec3::Z * t as f32, 0.0)).collect();
+        let frames = straight(10, 1.0);
         let inputs = vec![input(None, None); 10];
         assert!(
             travel_offsets(&frames, &inputs)
