@@ -76,6 +76,9 @@ def load(tr, folder):
     import onnxruntime as ort
 
     folder = Path(folder)
+    for name in ("movement.onnx", "pose.onnx"):
+        if not (folder / name).is_file():
+            raise SystemExit(f"init-onnx: {folder / name} not found (give a model folder such as models/)")
     _load_module(tr.move, _params(folder / "movement.onnx", "m."), "gru")
     _load_module(tr.pose, _params(folder / "pose.onnx", "p."), "gate")
     rng = np.random.default_rng(3)
