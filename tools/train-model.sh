@@ -8,7 +8,9 @@
 # 3. stage 2: a warm start from stage 1's ONNX files for MINUTES_2 (default
 #    35, so that both stages take the 2 hours of issue #13; 0 skips it) at a
 #    lower learning rate, without teacher forcing, with the arms weighted up
-#    in the velocity losses, into RUN_DIR/model.
+#    in the velocity losses and their amplitude matched (L_amp), and half
+#    the locomotion windows starting from the standing pose, into
+#    RUN_DIR/model.
 #    Each stage keeps checkpoints: run the same command again to resume a
 #    stopped run (a finished stage is skipped);
 # 4. the ONNX files and metadata land in RUN_DIR/model; copy them into
@@ -51,4 +53,5 @@ if [ "$minutes2" = 0 ]; then
 fi
 [ -f "$run/stage1/movement.onnx" ] || train "$run/stage1" --minutes "$minutes"
 train "$run/model" --minutes "$minutes2" --init-onnx "$run/stage1" --lr 3e-4 \
-    --teacher-fraction 0 --arms-weight 3
+    --teacher-fraction 0 --arms-weight 3 --arms-amp-weight 4 \
+    --standing-start-fraction 0.5 --standing-start-ramp 10

@@ -192,11 +192,19 @@ def plot_losses(log_path, png):
     except ImportError:
         print("matplotlib missing: no loss curve plot")
         return
+    if not Path(log_path).exists():
+        print(f"{log_path}: no training log, no loss curve plot")
+        return
     rows = list(csv.DictReader(open(log_path)))
     if not rows:
         return
-    keys = ["total", "r", "fk", "d", "c", "ct"]
-    fig, axes = plt.subplots(2, 3, figsize=(14, 7))
+    titles = {"total": "total loss", "r": "L_r", "fk": "L_FK", "d": "L_d", "c": "L_c", "ct": "L_ct", "v": "L_v",
+              "a": "L_a", "amp": "L_amp (arms' amplitude)"}
+    # Older logs lack the later terms.
+    keys = [k for k in titles if k in rows[0]]
+    fig, axes = plt.subplots(3, 3, figsize=(14, 10))
+    for ax in axes.flat[len(keys):]:
+        ax.axis("off")
     for ax, k in zip(axes.flat, keys):
         for split, style in (("train", "-"), ("val", "o-")):
             xs = [float(r["minutes"]) for r in rows if r["split"] == split]
@@ -207,7 +215,7 @@ def plot_losses(log_path, png):
             if xs:
                 ax.plot(xs, ys, style, label=split, markersize=3)
         ax.set_yscale("log")
-        ax.set_title({"total": "total loss", "r": "L_r", "fk": "L_FK", "d": "L_d", "c": "L_c", "ct": "L_ct"}[k])
+        ax.set_title(titles[k])
         ax.set_xlabel("minutes")
         ax.legend()
     fig.tight_layout()

@@ -57,10 +57,19 @@ def parse_args(argv=None):
     p.add_argument("--arms-weight", type=float, default=1.0,
                    help="weight of the forearms and hands in the velocity and acceleration losses")
     p.add_argument("--standing-fraction", type=float, default=0.2, help="share of standing windows in a batch")
+    p.add_argument("--standing-start-fraction", type=float, default=0.0,
+                   help="share of locomotion windows that start from the synthesis's standing pose (zero root "
+                   "motion, no teacher-forced warm-up) as a user's take does, instead of from the mocap frame")
+    p.add_argument("--standing-start-ramp", type=int, default=30,
+                   help="frames over which a standing-start window's losses fade in (the networks need a few "
+                   "frames to reach the mocap's walk from the standing pose)")
+    p.add_argument("--arms-amp-weight", type=float, default=0.0,
+                   help="weight of the arms' amplitude loss: each window's RMS acceleration of the forearms and "
+                   "hands against the mocap's (the squared-error losses favour damped, floaty arms)")
     return p.parse_args(argv)
 
 
-WEIGHTS = {"r": 1.0, "fk": 1.0, "d": 0.1, "c": 2.0, "ct": 2.0, "v": 0.1, "a": 0.3}
+WEIGHTS = {"r": 1.0, "fk": 1.0, "d": 0.1, "c": 2.0, "ct": 2.0, "v": 0.1, "a": 0.3, "amp": 0.0}
 
 # Joints whose losses count in standing windows: the standing takes' legs,
 # hips and feet are a clean reference, their arms and upper body gesture
@@ -142,6 +151,11 @@ class Trainer:
             if n in names:
                 jw[names.index(n)] = args.arms_weight
         self.joint_weight = jw / jw.mean()
+        self.arm_joints = [names.index(n) for n in ARMS if n in names]
+        # The pose a user's take starts from (export.initial_frame, which
+        # model.json records as initial_state): standing-start windows
+        # begin there.
+        self.standing_state = torch.as_tensor(ds.t["state"][export_mod.initial_frame(ds)[0]])
         self.opt = torch.optim.AdamW(list(self.move.parameters()) + list(self.pose.parameters()), lr=args.lr,
                                      weight_decay=1e-4)
         self.step = 0
@@ -204,8 +218,16 @@ class Trainer:
         style = self.style_onehot(w["style"], rng if train else None)
         h_m = torch.zeros(2, B, self.move.hidden)
         h_g = torch.zeros(1, B, self.pose.gate_hidden)
-        s = state[:, 0]
-        rd_prev = rd_true[:, 0]
+        # Standing-start windows (locomotion only): from the standing pose
+        # with no root motion, the networks' own predictions fed back from
+        # the first step, as synthesis from standing runs.
+        is_standing = torch.as_tensor(w["standing"]) > 0.5
+        ss = torch.zeros(B, dtype=torch.bool)
+        if train and a.standing_start_fraction > 0:
+            ss = torch.as_tensor(rng.random(B) < a.standing_start_fraction) & ~is_standing
+        ss1 = ss.unsqueeze(1)
+        s = torch.where(ss1, self.standing_state.unsqueeze(0), state[:, 0])
+        rd_prev = torch.where(ss1, torch.zeros_like(rd_true[:, 0]), rd_true[:, 0])
         yaw_p = yaw[:, 0]
         preds_s, preds_rd, preds_yaw = [], [], []
         for t in range(T):
@@ -222,9 +244,9 @@ class Trainer:
             # Feed back: the prediction, or the truth (teacher forcing).
             use_true = warm or (train and rng.random() < teacher_p)
             if use_true:
-                s = state[:, t + 1]
-                rd_prev = rd_true[:, t]
-                yaw_p = yaw[:, t + 1]
+                s = torch.where(ss1, s_next, state[:, t + 1])
+                rd_prev = torch.where(ss1, rd, rd_true[:, t])
+                yaw_p = torch.where(ss, yaw_p + rd[:, 2], yaw[:, t + 1])
             else:
                 s = s_next
                 rd_prev = rd
@@ -240,12 +262,17 @@ class Trainer:
         s_true = flat(state[:, w0 + 1 : w0 + 1 + n])
         terms = {}
         nz = self.pose.state
+        # Standing-start windows' losses fade in over their first frames.
+        frames = torch.arange(1, n + 1, dtype=torch.float32) + w0
+        fade = (frames / max(a.standing_start_ramp, 1)).clamp(max=1.0)
+        tw = torch.where(ss1, fade.unsqueeze(0), torch.ones(1, n))  # [B, n]
+        twf = tw.reshape(B * n, 1)
         # Standing windows train the lower body and the root only.
         standing = torch.as_tensor(w["standing"]).repeat_interleave(n).unsqueeze(1)  # [B n, 1]
-        m_state = 1.0 - standing * (1.0 - self.lower_state)  # [B n, D]
-        m_joint = 1.0 - standing * (1.0 - self.lower_joints)  # [B n, J]
+        m_state = (1.0 - standing * (1.0 - self.lower_state)) * twf  # [B n, D]
+        m_joint = (1.0 - standing * (1.0 - self.lower_joints)) * twf  # [B n, J]
         terms["r"] = (m_state * (nz(s_pred) - nz(s_true)) ** 2).sum() / m_state.sum() \
-            + ((self.move.rd(rd) - self.move.rd(flat(rd_true[:, w0 : w0 + n]))) ** 2).mean()
+            + (twf * (self.move.rd(rd) - self.move.rd(flat(rd_true[:, w0 : w0 + n]))) ** 2).sum() / twf.sum() / 3.0
         pos = self.fk(s_pred, self.J)
         pos_true = s_true[:, 6 * self.J : 9 * self.J].reshape(-1, self.J, 3)
         terms["fk"] = (m_joint * (((pos - pos_true) * DM) ** 2).sum(2)).sum() / m_joint.sum() / 3.0
@@ -260,15 +287,22 @@ class Trainer:
         terms["v"] = (mj[:, 1:] * ((vp - vt) ** 2).sum(3)).sum() / mj[:, 1:].sum()
         ap, at = vp[:, 1:] - vp[:, :-1], vt[:, 1:] - vt[:, :-1]
         terms["a"] = (mj[:, 2:] * ((ap - at) ** 2).sum(3)).sum() / mj[:, 2:].sum()
+        # Arms' amplitude: per window and joint, the RMS acceleration against
+        # the mocap's (locomotion windows only: standing takes gesture).
+        arms = self.arm_joints
+        wa = tw[:, 2:].unsqueeze(2)  # [B, n - 2, 1]
+        rms = lambda acc: ((wa * (acc[:, :, arms] ** 2).sum(3)).sum(1) / wa.sum(1).clamp_min(1e-6)).clamp_min(1e-8).sqrt()
+        loco = (~is_standing).float().unsqueeze(1)
+        terms["amp"] = (loco * (rms(ap) - rms(at)) ** 2).sum() / (loco.sum() * len(arms)).clamp_min(1.0)
         # Facing of the predicted pose against the target (frame t+1).
         ul, ur, al, ar = self.facing_joints
         across = (pos[:, ul] - pos[:, ur]) + (pos[:, al] - pos[:, ar])
         fwd = torch.stack([-across[:, 2], across[:, 0]], dim=1)  # across x up -> (x, z)
         fwd = fwd / fwd.norm(dim=1, keepdim=True).clamp_min(1e-6)
         want = wrap(flat(yaw[:, w0 + 1 : w0 + 1 + n]) - (yaw_p + rd[:, 2]))
-        terms["d"] = ((fwd[:, 0] - torch.sin(want)) ** 2 + (fwd[:, 1] - torch.cos(want)) ** 2).mean()
+        terms["d"] = (twf[:, 0] * ((fwd[:, 0] - torch.sin(want)) ** 2 + (fwd[:, 1] - torch.cos(want)) ** 2)).mean()
         # Anti-sliding: feet in contact at t and t+1 stay put.
-        both = flat(contact_clean[:, w0 : w0 + n] * contact_clean[:, w0 + 1 : w0 + 1 + n])
+        both = flat(contact_clean[:, w0 : w0 + n] * contact_clean[:, w0 + 1 : w0 + 1 + n]) * twf
         feet_next = self.foot_points(pos)
         pad_t = from_pad(flat(pad_clean[:, w0 : w0 + n]).reshape(-1, 2, 2))
         pad_t1 = from_pad(flat(pad_clean[:, w0 + 1 : w0 + 1 + n]).reshape(-1, 2, 2))
@@ -292,6 +326,7 @@ class Trainer:
 
     def total(self, terms):
         w = dict(WEIGHTS)
+        w["amp"] = self.args.arms_amp_weight
         if self.args.no_contact_losses:
             w["c"] = w["ct"] = 0.0
         return sum(w[k] * terms[k] for k in w)
@@ -391,7 +426,7 @@ def main(argv=None):
     log.close()
     torch.save(tr.state_dict(), ckpt)
     settings = {k: v for k, v in vars(a).items()}
-    settings["weights"] = dict(WEIGHTS)
+    settings["weights"] = dict(WEIGHTS, amp=a.arms_amp_weight)
     if a.no_contact_losses:
         settings["weights"]["c"] = settings["weights"]["ct"] = 0.0
     export_mod.export(tr, ds, out, settings)

@@ -108,7 +108,9 @@ fn trainer_smoke_test() {
 
     // A warm start from the exported ONNX files (the way a finished run
     // whose checkpoint is gone continues): the weights read back must
-    // reproduce onnxruntime's outputs (the trainer checks, to 1e-4).
+    // reproduce onnxruntime's outputs (the trainer checks, to 1e-4). It
+    // runs stage 2's settings: windows from the standing pose, the arms'
+    // amplitude loss.
     let out2 = root.join("model-continued");
     let init = out.to_string_lossy().into_owned();
     let (ok, log) = train(
@@ -126,10 +128,16 @@ fn trainer_smoke_test() {
             "3",
             "--lr",
             "3e-4",
+            "--standing-start-fraction",
+            "0.5",
+            "--arms-amp-weight",
+            "1",
         ],
     );
     assert!(ok, "warm start failed:\n{log}");
     assert!(log.contains("init-onnx: weights of"), "{log}");
+    // The arms' amplitude loss is computed and logged.
+    assert!(log.contains(" amp="), "{log}");
     Model::from_dir(&out2).expect("the continued model loads in tract");
 
     let mut p = GeneratorParams::walk();

@@ -194,7 +194,7 @@ fn metrics_header() -> String {
 }
 
 /// The motion measures' columns: (header, unit, value).
-fn motion_columns(r: &MotionReport) -> [(&'static str, &'static str, Option<f64>); 13] {
+fn motion_columns(r: &MotionReport) -> [(&'static str, &'static str, Option<f64>); 14] {
     [
         ("feet99", "cm/f2", r.feet_accel_p99_cm_per_frame2),
         ("feet99x", "", r.feet_accel_p99_ratio),
@@ -203,6 +203,7 @@ fn motion_columns(r: &MotionReport) -> [(&'static str, &'static str, Option<f64>
         ("toe", "cm/f", r.toe_slide_weighted_cm_per_frame),
         ("toex", "", r.toe_slide_ratio),
         ("hands99x", "", r.hands_accel_p99_ratio),
+        ("hands>1s", "", r.hands_accel_p99_ratio_after_start),
         ("spreadx", "", r.joint_velocity_spread_ratio),
         ("rundrift", "cm/m", r.run_drift_cm_per_m),
         ("settle", "s", r.start_settle_secs),

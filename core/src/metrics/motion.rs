@@ -16,6 +16,13 @@ use crate::{Motion, Result, Rigid};
 /// The quantile of the acceleration measures.
 pub const ACCEL_QUANTILE: f64 = 0.99;
 
+/// Seconds a start from the standing pose is given to reach a steady walk
+/// (issue #13's target). The validation takes are cut from steady walking
+/// and running, so their mocap swings its arms fully from the first frame
+/// on, where a take from the standing pose sets off from rest; the hands'
+/// measure after the start compares the steady gait alone.
+pub const START_SECS: f32 = 1.0;
+
 /// One clip's jump figures.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ClipJump {
@@ -32,6 +39,8 @@ pub struct MotionPool {
     /// Acceleration magnitudes (cm/frame^2) of both ankles and toes.
     feet_accel_cm: Vec<f32>,
     hands_accel_cm: Vec<f32>,
+    /// The hands' samples from [`START_SECS`] on.
+    hands_after_start_cm: Vec<f32>,
     /// One per clip, in the order added.
     jumps: Vec<ClipJump>,
     toe_slide: Mean,
@@ -87,9 +96,15 @@ pub fn measure_motion(
         &stands(inputs, motion.fps()),
         motion.fps(),
     );
+    let start = (START_SECS * motion.fps()).round() as usize;
     Ok(MotionPool {
         feet_accel_cm: accel[..4].concat(),
         hands_accel_cm: accel[4..6].concat(),
+        hands_after_start_cm: accel[4..6]
+            .iter()
+            .flat_map(|a| a.iter().skip(start))
+            .copied()
+            .collect(),
         jumps: vec![ClipJump {
             near_change_cm,
             anywhere_cm,
@@ -106,6 +121,8 @@ impl MotionPool {
     pub fn add(&mut self, o: &MotionPool) {
         self.feet_accel_cm.extend_from_slice(&o.feet_accel_cm);
         self.hands_accel_cm.extend_from_slice(&o.hands_accel_cm);
+        self.hands_after_start_cm
+            .extend_from_slice(&o.hands_after_start_cm);
         self.jumps.extend_from_slice(&o.jumps);
         self.toe_slide.add(&o.toe_slide);
         self.speeds.add(&o.speeds);
@@ -170,6 +187,10 @@ impl MotionPool {
             toe_slide_ratio: div(toe, mocap.toe_slide.value()),
             hands_accel_p99_cm_per_frame2: hands,
             hands_accel_p99_ratio: div(hands, quantile(&mocap.hands_accel_cm, ACCEL_QUANTILE)),
+            hands_accel_p99_ratio_after_start: div(
+                quantile(&self.hands_after_start_cm, ACCEL_QUANTILE),
+                quantile(&mocap.hands_after_start_cm, ACCEL_QUANTILE),
+            ),
             joint_velocity_spread_cm_per_frame: spread,
             joint_velocity_spread_ratio: div(spread, mocap.speeds.std()),
             run_drift_cm_per_m: self.run_drift.value(),
@@ -208,6 +229,9 @@ pub struct MotionReport {
     pub toe_slide_ratio: Option<f64>,
     pub hands_accel_p99_cm_per_frame2: Option<f64>,
     pub hands_accel_p99_ratio: Option<f64>,
+    /// The hands' ratio over the frames from [`START_SECS`] on (a start from
+    /// the standing pose left out).
+    pub hands_accel_p99_ratio_after_start: Option<f64>,
     /// Standard deviation of every body joint's per-frame speed in the
     /// character frame.
     pub joint_velocity_spread_cm_per_frame: Option<f64>,
@@ -228,7 +252,7 @@ pub struct MotionReport {
 }
 
 /// The keys of [`MotionReport`] in JSON, in order.
-pub const MOTION_KEYS: [&str; 18] = [
+pub const MOTION_KEYS: [&str; 19] = [
     "feet_accel_p99_cm_per_frame2",
     "feet_accel_p99_ratio",
     "feet_jump_max_cm",
@@ -238,6 +262,7 @@ pub const MOTION_KEYS: [&str; 18] = [
     "toe_slide_ratio",
     "hands_accel_p99_cm_per_frame2",
     "hands_accel_p99_ratio",
+    "hands_accel_p99_ratio_after_start",
     "joint_velocity_spread_cm_per_frame",
     "joint_velocity_spread_ratio",
     "run_drift_cm_per_m",
@@ -346,6 +371,7 @@ mod tests {
         let r = ps.report(&pm);
         assert!((r.hands_accel_p99_cm_per_frame2.unwrap() - 0.5).abs() < 1e-3);
         assert!((r.hands_accel_p99_ratio.unwrap() - 0.5).abs() < 1e-3);
+        assert!((r.hands_accel_p99_ratio_after_start.unwrap() - 0.5).abs() < 1e-3);
         assert!((r.joint_velocity_spread_ratio.unwrap() - 0.5).abs() < 1e-2);
         // Pooled with a second, identical clip: the same figures.
         let (pm1, ps1) = (pm.clone(), ps.clone());
@@ -358,6 +384,33 @@ mod tests {
         ps.push_run_drift(8.0);
         assert_eq!(ps.report(&pm).run_drift_cm_per_m, Some(6.0));
         assert_eq!(r2.run_drift_cm_per_m, None);
+    }
+
+    #[test]
+    fn the_hands_after_the_start_leave_out_the_first_second() {
+        // The synth's hands swing 3x the mocap's for the first second,
+        // then like the mocap's (1 cm/frame^2).
+        let n = 60;
+        let start = (START_SECS * 30.0) as usize;
+        let swing = |first: f32| {
+            move |t: usize, name: &str| {
+                let amp = if t < start { first } else { 1.0 };
+                let s = if name.starts_with("Hand") {
+                    Vec3::X * amp * 0.01 * if t.is_multiple_of(2) { 0.25 } else { -0.25 }
+                } else {
+                    Vec3::ZERO
+                };
+                rest(name) + s
+            }
+        };
+        let inputs = standing_inputs(n);
+        let (mocap, synth) = (motion(n, swing(1.0)), motion(n, swing(3.0)));
+        let r = pool(&synth, &inputs).report(&pool(&mocap, &inputs));
+        assert!(r.hands_accel_p99_ratio.unwrap() > 2.0, "{r:?}");
+        assert!(
+            (r.hands_accel_p99_ratio_after_start.unwrap() - 1.0).abs() < 1e-3,
+            "{r:?}"
+        );
     }
 
     #[test]
