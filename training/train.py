@@ -147,11 +147,9 @@ class Trainer:
         jw = torch.ones(J)
         for j in list(self.ankles) + list(self.toes):
             jw[j] = FEET_WEIGHT
-        for n in ARMS:
-            if n in names:
-                jw[names.index(n)] = args.arms_weight
-        self.joint_weight = jw / jw.mean()
         self.arm_joints = [names.index(n) for n in ARMS if n in names]
+        jw[self.arm_joints] = args.arms_weight
+        self.joint_weight = jw / jw.mean()
         # The pose a user's take starts from (export.initial_frame, which
         # model.json records as initial_state): standing-start windows
         # begin there.
@@ -221,7 +219,8 @@ class Trainer:
         # Standing-start windows (locomotion only): from the standing pose
         # with no root motion, the networks' own predictions fed back from
         # the first step, as synthesis from standing runs.
-        is_standing = torch.as_tensor(w["standing"]) > 0.5
+        stand = torch.as_tensor(w["standing"])  # [B], 1 for a standing take's window
+        is_standing = stand > 0.5
         ss = torch.zeros(B, dtype=torch.bool)
         if train and a.standing_start_fraction > 0:
             ss = torch.as_tensor(rng.random(B) < a.standing_start_fraction) & ~is_standing
@@ -268,7 +267,7 @@ class Trainer:
         tw = torch.where(ss1, fade.unsqueeze(0), torch.ones(1, n))  # [B, n]
         twf = tw.reshape(B * n, 1)
         # Standing windows train the lower body and the root only.
-        standing = torch.as_tensor(w["standing"]).repeat_interleave(n).unsqueeze(1)  # [B n, 1]
+        standing = stand.repeat_interleave(n).unsqueeze(1)  # [B n, 1]
         m_state = (1.0 - standing * (1.0 - self.lower_state)) * twf  # [B n, D]
         m_joint = (1.0 - standing * (1.0 - self.lower_joints)) * twf  # [B n, J]
         terms["r"] = (m_state * (nz(s_pred) - nz(s_true)) ** 2).sum() / m_state.sum() \
@@ -324,11 +323,16 @@ class Trainer:
         carried = torch.stack([x * c + z * s + r[..., 0:1], y, -x * s + z * c + r[..., 1:2]], dim=3)
         return (carried - pos[:, :-1]) * CM
 
-    def total(self, terms):
-        w = dict(WEIGHTS)
-        w["amp"] = self.args.arms_amp_weight
+    def weights(self):
+        """The loss weights of this run: WEIGHTS with the arms' amplitude
+        weight asked for, and the contact losses off in the ablation."""
+        w = dict(WEIGHTS, amp=self.args.arms_amp_weight)
         if self.args.no_contact_losses:
             w["c"] = w["ct"] = 0.0
+        return w
+
+    def total(self, terms):
+        w = self.weights()
         return sum(w[k] * terms[k] for k in w)
 
     def state_dict(self):
@@ -387,9 +391,9 @@ def main(argv=None):
             frac = max(frac, tr.step / a.max_steps)
         if (a.max_steps and tr.step >= a.max_steps) or elapsed >= budget:
             break
-        # Teacher forcing fades out over the first 30% of the budget (by
-        # default); the
-        # learning rate follows a cosine down to 5%.
+        # Teacher forcing fades out over the first `--teacher-fraction` of
+        # the budget (30 % by default); the learning rate follows a cosine
+        # down to 5 %.
         teacher_p = max(0.0, 1.0 - frac / a.teacher_fraction) if a.teacher_fraction > 0 else 0.0
         lr = a.lr * (0.05 + 0.95 * 0.5 * (1 + math.cos(math.pi * frac)))
         # A warm start ramps the rate up over its first steps: Adam's first
@@ -426,9 +430,7 @@ def main(argv=None):
     log.close()
     torch.save(tr.state_dict(), ckpt)
     settings = {k: v for k, v in vars(a).items()}
-    settings["weights"] = dict(WEIGHTS, amp=a.arms_amp_weight)
-    if a.no_contact_losses:
-        settings["weights"]["c"] = settings["weights"]["ct"] = 0.0
+    settings["weights"] = tr.weights()
     export_mod.export(tr, ds, out, settings)
     print(f"done: {tr.step} steps in {tr.elapsed / 60:.1f} min -> {out}")
 

@@ -350,23 +350,28 @@ mod tests {
         assert!((r.standing_feet_move_cm_per_frame.unwrap() - 1.0).abs() < 1e-3);
     }
 
+    /// Joint positions at rest with the hands shaking along X, frame `t`'s
+    /// acceleration `amp(t)` cm/frame^2: x(t) = amp * (-1)^t / 4.
+    fn hands_swing(amp: impl Fn(usize) -> f32) -> impl Fn(usize, &str) -> Vec3 {
+        move |t, name| {
+            let s = if name.starts_with("Hand") {
+                Vec3::X * amp(t) * 0.01 * if t.is_multiple_of(2) { 0.25 } else { -0.25 }
+            } else {
+                Vec3::ZERO
+            };
+            rest(name) + s
+        }
+    }
+
     #[test]
     fn ratios_against_the_mocap_and_pooling() {
         // The mocap's hands swing with 1 cm/frame^2; the synth's with 0.5.
         let n = 40;
-        let swing = |amp: f32| {
-            move |t: usize, name: &str| {
-                let s = if name.starts_with("Hand") {
-                    // x(t) = amp * (-1)^t / 4: |accel| = amp.
-                    Vec3::X * amp * 0.01 * if t.is_multiple_of(2) { 0.25 } else { -0.25 }
-                } else {
-                    Vec3::ZERO
-                };
-                rest(name) + s
-            }
-        };
         let inputs = standing_inputs(n);
-        let (mocap, synth) = (motion(n, swing(1.0)), motion(n, swing(0.5)));
+        let (mocap, synth) = (
+            motion(n, hands_swing(|_| 1.0)),
+            motion(n, hands_swing(|_| 0.5)),
+        );
         let (mut pm, mut ps) = (pool(&mocap, &inputs), pool(&synth, &inputs));
         let r = ps.report(&pm);
         assert!((r.hands_accel_p99_cm_per_frame2.unwrap() - 0.5).abs() < 1e-3);
@@ -392,19 +397,11 @@ mod tests {
         // then like the mocap's (1 cm/frame^2).
         let n = 60;
         let start = (START_SECS * 30.0) as usize;
-        let swing = |first: f32| {
-            move |t: usize, name: &str| {
-                let amp = if t < start { first } else { 1.0 };
-                let s = if name.starts_with("Hand") {
-                    Vec3::X * amp * 0.01 * if t.is_multiple_of(2) { 0.25 } else { -0.25 }
-                } else {
-                    Vec3::ZERO
-                };
-                rest(name) + s
-            }
-        };
         let inputs = standing_inputs(n);
-        let (mocap, synth) = (motion(n, swing(1.0)), motion(n, swing(3.0)));
+        let (mocap, synth) = (
+            motion(n, hands_swing(|_| 1.0)),
+            motion(n, hands_swing(move |t| if t < start { 3.0 } else { 1.0 })),
+        );
         let r = pool(&synth, &inputs).report(&pool(&mocap, &inputs));
         assert!(r.hands_accel_p99_ratio.unwrap() > 2.0, "{r:?}");
         assert!(
