@@ -12,7 +12,6 @@ import torch
 
 from .model import CONTACT_DIM, LOOKAHEAD, MAX_TURN, TARGET_DIM, param_count
 
-FEATURE_VERSION = 1
 OPSET = 17
 
 
@@ -127,8 +126,9 @@ def export(tr, ds, out, settings):
     s0, s0_note = initial_frame(ds)
     metadata = {
         "format": "fingerwalk-model",
-        "feature_version": FEATURE_VERSION,
-        "dataset_feature_version": meta["feature_version"],
+        # The inputs are computed as the dataset's were (a new layout in
+        # `core::features` bumps the dataset's version, and synthesis checks it).
+        "feature_version": int(meta["feature_version"]),
         "name": settings.get("name", "fingerwalk"),
         "fps": meta["fps"],
         "lookahead_frames": LOOKAHEAD,
@@ -160,8 +160,13 @@ def export(tr, ds, out, settings):
             "experts": tr.pose.experts,
             "parameters": param_count(tr.pose),
         },
-        "normalisation": {k: ds.t[k].tolist() for k in
-                          ("root_delta_mean", "root_delta_std", "foot_pad_mean", "foot_pad_std")},
+        # The networks' own (a warm start may keep its files', see init_onnx).
+        "normalisation": {
+            "root_delta_mean": tr.move.rd.mean.tolist(),
+            "root_delta_std": tr.move.rd.std.tolist(),
+            "foot_pad_mean": ds.t["foot_pad_mean"].tolist(),
+            "foot_pad_std": tr.move.contact.std[2:].tolist(),
+        },
         "normalisation_note": "baked into the ONNX graphs; recorded here for reference",
         "training": {
             "data": Path(ds.path).name,

@@ -42,7 +42,7 @@ def _params(path, prefix):
     return out
 
 
-def _load_module(module, params, gru_name):
+def _load_module(module, params, gru_name, keep_normalisers):
     sd = module.state_dict()
     new = {}
     for k, v in params.items():
@@ -62,25 +62,31 @@ def _load_module(module, params, gru_name):
             raise SystemExit(f"init-onnx: {k} is {tuple(v.shape)} in the ONNX file, "
                              f"{tuple(sd[k].shape)} in this network (different sizes?)")
         # Normalisers are buffers computed from the data: the same data
-        # gives the same values, other data would make the weights meaningless.
+        # gives the same values, other data would make the weights meaningless
+        # (unless asked to keep the file's: the same takes, features changed).
         if k.endswith(".mean") or k.endswith(".std"):
             if not np.allclose(sd[k].numpy(), v, rtol=1e-4, atol=1e-5):
-                raise SystemExit(f"init-onnx: normaliser {k} differs from the data's: "
-                                 "the model was trained on other data")
+                if not keep_normalisers:
+                    raise SystemExit(f"init-onnx: normaliser {k} differs from the data's: the model was "
+                                     "trained on other data (--init-onnx-normalisers keeps the file's)")
+                worst = float(np.max(np.abs(sd[k].numpy() - v) / np.maximum(np.abs(v), 1e-6)))
+                print(f"init-onnx: kept the file's normaliser {k} (the data's differs by up to {worst:.1%})")
     module.load_state_dict({k: torch.as_tensor(np.array(v)) for k, v in new.items()})
 
 
-def load(tr, folder):
+def load(tr, folder, keep_normalisers=False):
     """Loads `folder`/movement.onnx and pose.onnx into the trainer's networks
-    and checks them against onnxruntime (max abs difference < 1e-4)."""
+    and checks them against onnxruntime (max abs difference < 1e-4). With
+    `keep_normalisers`, input normalisers that differ from the data's are
+    the file's."""
     import onnxruntime as ort
 
     folder = Path(folder)
     for name in ("movement.onnx", "pose.onnx"):
         if not (folder / name).is_file():
             raise SystemExit(f"init-onnx: {folder / name} not found (give a model folder such as models/)")
-    _load_module(tr.move, _params(folder / "movement.onnx", "m."), "gru")
-    _load_module(tr.pose, _params(folder / "pose.onnx", "p."), "gate")
+    _load_module(tr.move, _params(folder / "movement.onnx", "m."), "gru", keep_normalisers)
+    _load_module(tr.pose, _params(folder / "pose.onnx", "p."), "gate", keep_normalisers)
     rng = np.random.default_rng(3)
     B = 1  # the ONNX files take one frame of one take
     f32 = lambda *s: rng.normal(0, 0.5, size=s).astype(np.float32)

@@ -47,6 +47,9 @@ def parse_args(argv=None):
     p.add_argument("--resume", action="store_true")
     p.add_argument("--init-onnx", metavar="DIR", help="start from the weights of a model folder's ONNX files "
                    "(models/): a warm start that continues a finished run whose checkpoint is gone")
+    p.add_argument("--init-onnx-normalisers", action="store_true",
+                   help="with --init-onnx: keep the ONNX files' input normalisers where the data's differ (a "
+                   "warm start across a feature change: the weights were trained with those scales)")
     p.add_argument("--teacher-fraction", type=float, default=0.3,
                    help="share of the budget over which teacher forcing fades from 1 to 0 (0: none, for a "
                    "warm start from a model that already runs on its own predictions)")
@@ -363,7 +366,7 @@ def main(argv=None):
     else:
         if a.init_onnx:
             from . import init_onnx
-            init_onnx.load(tr, a.init_onnx)
+            init_onnx.load(tr, a.init_onnx, keep_normalisers=a.init_onnx_normalisers)
         if log_path.exists():
             log_path.unlink()
     train_clips, val_clips = ds.clips(False), ds.clips(True) or ds.clips(False)

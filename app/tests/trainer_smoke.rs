@@ -62,20 +62,28 @@ fn train(python: &Path, data: &Path, out: &Path, extra: &[&str]) -> (bool, Strin
     (o.status.success(), log)
 }
 
+/// The tiny dataset `root`/`name` (.safetensors beside it) of four walking
+/// clips, clip `i` `frames(i)` frames long, in the same four styles (the
+/// networks' input size depends on how many there are).
+fn tiny_dataset(root: &Path, name: &str, frames: impl Fn(usize) -> usize) -> std::path::PathBuf {
+    let clips = root.join(format!("{name}-clips"));
+    std::fs::create_dir_all(&clips).expect("dir");
+    for (i, style) in ["normal", "elderly", "active", "normal"].iter().enumerate() {
+        let clip = format!("dataset-2_walk_{style}_{i:03}.bvh");
+        std::fs::write(clips.join(clip), walking_bvh(frames(i))).expect("write clip");
+    }
+    let data = root.join(name);
+    common::make_dataset(&clips, &data, &["--val-fraction", "0.5"]);
+    data
+}
+
 #[test]
 fn trainer_smoke_test() {
     let Some(python) = fingerwalk_tests::trainer_python("trainer_smoke_test") else {
         return;
     };
     let root = scratch_dir("trainer-smoke");
-    let clips = root.join("clips");
-    std::fs::create_dir_all(&clips).expect("dir");
-    for (i, style) in ["normal", "elderly", "active", "normal"].iter().enumerate() {
-        let name = format!("dataset-2_walk_{style}_{i:03}.bvh");
-        std::fs::write(clips.join(name), walking_bvh(70 + 10 * i)).expect("write clip");
-    }
-    let data = root.join("tiny");
-    common::make_dataset(&clips, &data, &["--val-fraction", "0.5"]);
+    let data = tiny_dataset(&root, "tiny", |i| 70 + 10 * i);
     let out = root.join("model");
     let (ok, log) = train(&python, &data, &out, &["--max-steps", "3"]);
     assert!(ok, "trainer failed:\n{log}");
@@ -139,6 +147,36 @@ fn trainer_smoke_test() {
     // The arms' amplitude loss is computed and logged.
     assert!(log.contains(" amp="), "{log}");
     Model::from_dir(&out2).expect("the continued model loads in tract");
+
+    // A warm start on other data (longer clips: other normalisers) stops
+    // with a message naming the way out, and with it keeps the file's
+    // normalisers, which the new model.json records.
+    let other = tiny_dataset(&root, "tiny-other", |i| 133 + 17 * i);
+    let warm = ["--max-steps", "1", "--init-onnx", &init];
+    let (ok, log) = train(&python, &other, &root.join("model-other"), &warm);
+    assert!(!ok, "a warm start on other data must stop:\n{log}");
+    assert!(log.contains("--init-onnx-normalisers"), "{log}");
+    let out3 = root.join("model-kept");
+    let (ok, log) = train(
+        &python,
+        &other,
+        &out3,
+        &[&warm[..], &["--init-onnx-normalisers"]].concat(),
+    );
+    assert!(ok, "warm start keeping the normalisers failed:\n{log}");
+    assert!(log.contains("kept the file's normaliser"), "{log}");
+    let pad_std = |dir: &Path| {
+        let v: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.join("model.json")).expect("model.json"))
+                .expect("json");
+        f32s(&v["normalisation"]["foot_pad_std"])
+    };
+    let (first, kept) = (pad_std(&out), pad_std(&out3));
+    assert_eq!(first.len(), 4);
+    for (a, b) in first.iter().zip(&kept) {
+        assert!((a - b).abs() < 1e-6, "kept {kept:?}, the file's {first:?}");
+    }
+    Model::from_dir(&out3).expect("the model with kept normalisers loads in tract");
 
     let mut p = GeneratorParams::walk();
     p.duration_secs = 2.0;

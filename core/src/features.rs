@@ -19,7 +19,10 @@ use crate::{Motion, Result, Rigid};
 
 /// Version of the feature layout below. Any change to what is computed or
 /// in which order bumps it; models record the version they were trained on.
-pub const FEATURE_VERSION: u32 = 1;
+/// 2: a planted foot's pad holds the contact's world spot
+/// ([`MotionFeatures::contact_pad`]) instead of following the rolling
+/// mid-foot.
+pub const FEATURE_VERSION: u32 = 2;
 
 /// Contact detector settings. Heights are above a per-clip floor (a low
 /// percentile of the joint's height), so the detector adapts to the
@@ -85,6 +88,16 @@ pub struct MotionFeatures {
     /// Each foot's ground point on the pad: the character frame of its own
     /// frame, as pad coordinates (x right, y forward).
     pub foot_pad: [Vec<Vec2>; 2],
+    /// Each foot's pad input, what a finger gives: in contact, the
+    /// contact's world spot (the mean of its ground points) in each frame's
+    /// character frame, so that it slides back on the pad exactly as the
+    /// body moves on, as a finger that stays put does; elsewhere
+    /// `foot_pad`. The mid-foot rolls forward while planted (heel off, the
+    /// ankle rises over the toes): its own pad slides back only 90-95 % of
+    /// the root's travel on the locomotion takes, so pads that followed it
+    /// told the network and the travel fit of less travel than the body
+    /// covers.
+    pub contact_pad: [Vec<Vec2>; 2],
     pub signals: [FootSignals; 2],
 }
 
@@ -152,7 +165,7 @@ impl MotionFeatures {
                     let k = foot.index();
                     f.contact[k] = self.contacts[k][i];
                     if f.contact[k] {
-                        f.pad[k] = self.foot_pad[k][i];
+                        f.pad[k] = self.contact_pad[k][i];
                     }
                 }
                 f
@@ -214,6 +227,7 @@ pub fn compute_from_positions(
     let mut contacts: [Vec<bool>; 2] = Default::default();
     let mut foot_world: [Vec<Vec3>; 2] = Default::default();
     let mut foot_pad: [Vec<Vec2>; 2] = Default::default();
+    let mut contact_pad: [Vec<Vec2>; 2] = Default::default();
     let mut signals: [FootSignals; 2] = Default::default();
     for foot in Foot::BOTH {
         let k = foot.index();
@@ -229,14 +243,21 @@ pub fn compute_from_positions(
                 Vec3::new(m.x, 0.0, m.z)
             })
             .collect();
-        foot_pad[k] = (0..n)
-            .map(|f| {
-                let local = character_frame(origin[f], yaw[f])
+        let on_pad = |f: usize, spot: Vec3| {
+            to_pad(
+                character_frame(origin[f], yaw[f])
                     .inverse()
-                    .transform_point(foot_world[k][f]);
-                to_pad(local)
-            })
-            .collect();
+                    .transform_point(spot),
+            )
+        };
+        foot_pad[k] = (0..n).map(|f| on_pad(f, foot_world[k][f])).collect();
+        contact_pad[k] = foot_pad[k].clone();
+        for (a, b) in runs(&contacts[k], true) {
+            let spot = foot_world[k][a..b].iter().sum::<Vec3>() / (b - a) as f32;
+            for (f, p) in contact_pad[k].iter_mut().enumerate().take(b).skip(a) {
+                *p = on_pad(f, spot);
+            }
+        }
         signals[k] = s;
     }
     MotionFeatures {
@@ -246,6 +267,7 @@ pub fn compute_from_positions(
         contacts,
         foot_world,
         foot_pad,
+        contact_pad,
         signals,
     }
 }

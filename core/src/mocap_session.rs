@@ -1,5 +1,6 @@
 //! The session a finger-walker would have made for a mocap clip: contacts
-//! and pad positions from the contact detector, steering from the smoothed
+//! and pad positions (each contact's world spot, as a finger stays put:
+//! [`MotionFeatures::contact_pad`]) from the contact detector, steering from the smoothed
 //! facing, style from the file name. With [`session_inputs`], the other
 //! path to the network inputs: mocap -> session -> inputs must equal
 //! mocap -> features -> inputs (one definition, two paths).
@@ -41,7 +42,7 @@ pub fn session_from_motion(motion: &Motion, feats: &MotionFeatures) -> Result<Se
             let samples = (a..b)
                 .map(|i| PadSample {
                     time_secs: i as f32 / fps,
-                    pad_position: feats.foot_pad[k][i],
+                    pad_position: feats.contact_pad[k][i],
                 })
                 .collect();
             lists[k].push(Contact {

@@ -69,6 +69,41 @@ fn planted_then_lifted_foot() {
 }
 
 #[test]
+fn planted_pad_holds_the_contact_spot() {
+    // The whole body glides forward at 0.3 m/s, slow enough for both feet
+    // to count as planted: each foot's ground point moves with the body
+    // (its own pad stays put), but the pad input of a contact holds one
+    // world spot, the mean of the ground points over the contact, and so
+    // slides back on the pad exactly as far as the body travels.
+    let (speed, fps, n) = (0.3f32, 30.0f32, 40);
+    let m = motion(n, |f, t, _r| t[0].z = speed * f as f32 / fps);
+    let feats = features::compute(&m).unwrap();
+    for k in 0..2 {
+        assert!(feats.contacts[k].iter().all(|&c| c), "foot {k} planted");
+        let mean = feats.foot_world[k].iter().sum::<Vec3>() / n as f32;
+        for f in 0..n {
+            let world = feats
+                .frame(f)
+                .transform_point(from_pad(feats.contact_pad[k][f]));
+            assert!(
+                (world - mean).length() < 1e-4,
+                "frame {f}: {world} held at {mean}"
+            );
+            assert!((feats.foot_pad[k][f] - feats.foot_pad[k][0]).length() < 1e-4);
+        }
+        let slide = feats.contact_pad[k][0].y - feats.contact_pad[k][n - 1].y;
+        let travel = feats.origin[n - 1].z - feats.origin[0].z;
+        assert!(
+            (slide - travel).abs() < 1e-4,
+            "slide {slide}, travel {travel}"
+        );
+    }
+    // The network inputs carry the held spot.
+    let inputs = feats.inputs();
+    assert_eq!(inputs[5].pad[0], feats.contact_pad[0][5]);
+}
+
+#[test]
 fn root_walking_a_circle() {
     // Hips go round a circle of radius 2 m at 0.5 rad/s, facing along it.
     let (radius, w, fps) = (2.0f32, 0.5f32, 30.0f32);

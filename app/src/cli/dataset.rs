@@ -66,7 +66,7 @@ fn process(path: &Path) -> anyhow::Result<Clip> {
             contact.push(if feats.contacts[k][i] { 1.0 } else { 0.0 });
         }
         for k in 0..2 {
-            foot_pad.extend_from_slice(&feats.foot_pad[k][i].to_array());
+            foot_pad.extend_from_slice(&feats.contact_pad[k][i].to_array());
         }
     }
     Ok(Clip {
@@ -286,7 +286,7 @@ pub fn run(dir: &Path, output: &Path, val_fraction: f32) -> anyhow::Result<()> {
             "state": "[F, dim] character state at each frame (character frame of that frame)",
             "root_delta": "[F, 3] (dx_left, dz_forward, dyaw) from frame t to t+1 in the frame of t",
             "contact": "[F, 2] foot contact flags (left, right)",
-            "foot_pad": "[F, 4] foot ground points in pad coordinates (x right, y forward) of that frame, left then right",
+            "foot_pad": "[F, 4] foot ground points in pad coordinates (x right, y forward) of that frame, left then right; in contact, the contact's world spot (the mean of its ground points) held as a finger is",
             "yaw": "[F] smoothed facing yaw, world radians, unwrapped per clip",
             "clip_start": "[C + 1] first frame of each clip",
         },

@@ -106,8 +106,10 @@ pub fn foot_lock_to(
                 }
                 None => (a..b).map(mid).sum::<Vec3>() / (b - a) as f32,
             };
+            let roll = sole_roll(&world, ankle, toe, a, b);
+            let target = |f: usize| lock + roll[f - a];
             for f in a..b {
-                offset[f] = (1.0, lock - mid(f));
+                offset[f] = (1.0, target(f) - mid(f));
             }
             // Outside the contact the correction carries on with the
             // velocity it had at the contact's edge (the foot's velocity
@@ -128,8 +130,9 @@ pub fn foot_lock_to(
                 (b - 1, b.saturating_sub(2).max(a), 1, after),
             ];
             for (edge, inner, dir, gap) in edges {
-                let d = lock - mid(edge);
-                let v = (d - (lock - mid(inner))).clamp_length_max(MAX_CARRY_CM_PER_FRAME / 100.0);
+                let d = target(edge) - mid(edge);
+                let v = (d - (target(inner) - mid(inner)))
+                    .clamp_length_max(MAX_CARRY_CM_PER_FRAME / 100.0);
                 let frames = blend_frames(d.length()).min(gap);
                 for kk in 1..=frames {
                     let f = edge as isize + dir * kk as isize;
@@ -155,6 +158,62 @@ pub fn foot_lock_to(
         }
     }
     motion.with_tracks(translations, rotations)
+}
+
+/// Height band (metres) over which the pivot of a rolling foot passes from
+/// the heel to the toes: the lower of the two carries the foot, both alike
+/// when they are level within it.
+pub const PIVOT_BAND_M: f32 = 0.01;
+
+/// How the ground point (midway between ankle and toe) of a planted foot
+/// moves as the foot rolls over its sole, horizontally, frames `a..b`,
+/// mean zero. The foot pivots about its heel while the toes come down,
+/// then about its toes while the heel rises, whichever is the lower (each
+/// above its lowest in the contact); the pivot does not slip, so the
+/// mid-point moves as the foot turns about it, forwards in both phases.
+/// The heel is the point under the ankle at the toes' height in the
+/// contact's flattest frame, carried with the foot's rotation. A finger
+/// holds still, but a real foot's mid-point rolls forward some centimetres
+/// through a step; held still, the legs were posed off the mocap's (MPJPE
+/// 3.13 cm on the validation takes against 3.00 with the roll, see
+/// models/README.md).
+fn sole_roll(world: &[Vec<Rigid>], ankle: usize, toe: usize, a: usize, b: usize) -> Vec<Vec3> {
+    let at = |f: usize, j: usize| world[f][j].translation;
+    let lowest = |p: &dyn Fn(usize) -> Vec3| (a..b).map(|f| p(f).y).fold(f32::INFINITY, f32::min);
+    let (ankle_floor, toe_floor) = (lowest(&|f| at(f, ankle)), lowest(&|f| at(f, toe)));
+    let flat = (a..b)
+        .min_by(|&f, &g| {
+            let lift = |f: usize| (at(f, ankle).y - ankle_floor) + (at(f, toe).y - toe_floor);
+            lift(f).total_cmp(&lift(g))
+        })
+        .unwrap_or(a);
+    let under = Vec3::new(0.0, at(flat, toe).y - at(flat, ankle).y, 0.0);
+    let heel_local = world[flat][ankle].rotation.inverse() * under;
+    let heel = |f: usize| at(f, ankle) + world[f][ankle].rotation * heel_local;
+    let heel_floor = lowest(&heel);
+    // Weight of the heel as the pivot.
+    let on_heel = |f: usize| {
+        let lift = (at(f, toe).y - toe_floor) - (heel(f).y - heel_floor);
+        let x = (0.5 + lift / (2.0 * PIVOT_BAND_M)).clamp(0.0, 1.0);
+        x * x * (3.0 - 2.0 * x)
+    };
+    let mid = |f: usize| (at(f, ankle) + at(f, toe)) * 0.5;
+    let mut out = Vec::with_capacity(b - a);
+    let mut now = Vec3::ZERO;
+    for f in a..b {
+        if f > a {
+            // The mid-point's move, less the pivot's (the same point of the
+            // foot at both frames).
+            let w = 0.5 * (on_heel(f - 1) + on_heel(f));
+            let pivot = (heel(f) - heel(f - 1)) * w + (at(f, toe) - at(f - 1, toe)) * (1.0 - w);
+            let d = mid(f) - mid(f - 1) - pivot;
+            now += Vec3::new(d.x, 0.0, d.z);
+        }
+        out.push(now);
+    }
+    let mean = out.iter().sum::<Vec3>() / out.len().max(1) as f32;
+    out.iter_mut().for_each(|r| *r -= mean);
+    out
 }
 
 fn angle(a: Vec3, b: Vec3) -> f32 {
@@ -217,4 +276,68 @@ fn two_bone_ik(
     let parent_r = hip_parent.map_or(Quat::IDENTITY, |p| world[p].rotation);
     let knee_world = parent_r * local_r[hip] * local_r[knee];
     local_r[ankle] = (knee_world.inverse() * world[ankle].rotation).normalize();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The heel (under the ankle, as low as the toes when flat) and toes of
+    /// the test foot in its own frame, from the ankle.
+    const HEEL: Vec3 = Vec3::new(0.0, -0.06, 0.0);
+    const TOES: Vec3 = Vec3::new(0.0, -0.06, 0.15);
+
+    /// A foot (ankle 0, toes 1) rolling over its sole along +Z: frames
+    /// 0..10 the toes come down about the heel (fixed at the origin),
+    /// frames 10..20 the heel rises about the toes (fixed where the flat
+    /// foot has them).
+    fn rolling_foot() -> Vec<Vec<Rigid>> {
+        (0..20)
+            .map(|f| {
+                let pitch = if f < 10 {
+                    -0.3 * (10 - f) as f32 / 10.0
+                } else {
+                    0.5 * (f - 10) as f32 / 10.0
+                };
+                let r = Quat::from_rotation_x(pitch);
+                let ankle = if f < 10 {
+                    -(r * HEEL)
+                } else {
+                    (TOES - HEEL) - r * TOES
+                };
+                vec![Rigid::new(r, ankle), Rigid::new(r, ankle + r * TOES)]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_rolling_foot_s_mid_point_moves_forward_without_its_pivot_slipping() {
+        let world = rolling_foot();
+        let roll = sole_roll(&world, 0, 1, 0, 20);
+        let mean = roll.iter().sum::<Vec3>() / 20.0;
+        assert!(mean.length() < 1e-6, "mean {mean}");
+        for f in 1..20 {
+            assert!(roll[f].z >= roll[f - 1].z - 1e-6, "frame {f}: {roll:?}");
+            assert!(roll[f].x.abs() < 1e-6 && roll[f].y == 0.0);
+        }
+        // Where a point of the foot is, with the mid-point at `roll`
+        // (horizontally).
+        let placed = |f: usize, local: Vec3| {
+            let w = &world[f][0];
+            let p = w.translation + w.rotation * local;
+            let mid = (w.translation + world[f][1].translation) * 0.5;
+            roll[f] + Vec3::new(p.x - mid.x, 0.0, p.z - mid.z)
+        };
+        for f in 1..8 {
+            let slip = (placed(f, HEEL) - placed(0, HEEL)).length();
+            assert!(slip < 1e-3, "heel slips {slip} m at frame {f}");
+        }
+        for f in 13..20 {
+            let slip = (placed(f, TOES) - placed(19, TOES)).length();
+            assert!(slip < 1e-3, "toes slip {slip} m at frame {f}");
+        }
+        // The whole roll: some centimetres, as a real foot's.
+        let total = roll[19].z - roll[0].z;
+        assert!((0.01..0.05).contains(&total), "rolled {total} m");
+    }
 }

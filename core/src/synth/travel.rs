@@ -26,12 +26,15 @@ use crate::window::centred_mean;
 /// Steps of the centred moving average over the per-step corrections.
 pub const SMOOTH_STEPS: usize = 5;
 /// A step tells the travel only where the foot is down for this many
-/// frames before and after it too: at a contact's first and last frames the
-/// foot is still landing or rolling off (the mocap's mid-foot moves a few
-/// cm a frame there), and a contact a finger held a frame longer repeats
-/// its pad position (no slide, as if the body stopped). Measured on the
-/// validation runs: 13.4 cm/m of drift counting every step, 8.6 with one
-/// frame each side, 11.3 with two (too few steps left in a run's contact).
+/// frames before and after it too: a contact a finger held a frame longer
+/// (or began a frame early) repeats its pad position there, no slide, as
+/// if the body had stopped. Measured on the validation takes: with pads
+/// that followed the mocap's rolling mid-foot (feature version 1), run
+/// drift 13.4 cm/m counting every step, 8.6 with one frame each side, 11.3
+/// with two (too few steps left in a run's contact); with pads that hold
+/// their contact's spot (version 2) and finger-like noise on the session
+/// (contacts a frame longer or shorter), run drift 7.6 cm/m with one frame
+/// each side against 23.5 with none (without the noise, 3.4 against 2.8).
 pub const EDGE_FRAMES: usize = 1;
 
 /// Per-step travel the session's planted feet imply, minus the network's:
@@ -46,9 +49,11 @@ fn step_corrections(frames: &[SynthFrame], inputs: &[InputFrame]) -> Vec<Option<
             let mut sum = Vec3::ZERO;
             let mut count = 0.0;
             for k in 0..2 {
-                let planted = t >= EDGE_FRAMES
-                    && t + 1 + EDGE_FRAMES < n
-                    && (t - EDGE_FRAMES..=t + 1 + EDGE_FRAMES).all(|i| inputs[i].contact[k]);
+                let planted = t
+                    .checked_sub(EDGE_FRAMES)
+                    .map(|first| first..=t + 1 + EDGE_FRAMES)
+                    .filter(|frames| *frames.end() < n)
+                    .is_some_and(|mut frames| frames.all(|i| inputs[i].contact[k]));
                 if planted {
                     // The foot's world spot at t, minus where the frame t+1
                     // (the network's facing) holds it from its origin.
