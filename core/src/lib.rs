@@ -20,6 +20,7 @@
 //! ARCHITECTURE.md for the data flow and the coordinate conventions.
 
 pub mod atomic;
+pub mod blend;
 pub mod bvh;
 pub mod compare;
 pub mod cycle;

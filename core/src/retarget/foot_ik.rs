@@ -57,8 +57,7 @@ fn fade(k: usize) -> f32 {
     if k > BLEND_FRAMES {
         return 0.0;
     }
-    let x = 1.0 - k as f32 / (BLEND_FRAMES + 1) as f32;
-    x * x * (3.0 - 2.0 * x)
+    crate::blend::smoothstep(1.0 - k as f32 / (BLEND_FRAMES + 1) as f32)
 }
 
 /// An axis of the canonical pose (X side, Y up, Z forward) in the frame of

@@ -22,8 +22,7 @@ pub fn eased_start(frames: &[SynthFrame]) -> Vec<SynthFrame> {
         return out;
     };
     for (t, f) in out.iter_mut().enumerate().take(EASE_FRAMES).skip(1) {
-        let x = t as f32 / EASE_FRAMES as f32;
-        let w = x * x * (3.0 - 2.0 * x);
+        let w = crate::blend::smoothstep(t as f32 / EASE_FRAMES as f32);
         for (s, &s0) in f.state.iter_mut().zip(&first.state) {
             *s = s0 + (*s - s0) * w;
         }

@@ -18,6 +18,7 @@
 
 use glam::{Quat, Vec3};
 
+use crate::blend::smoothstep;
 use crate::features::runs;
 use crate::rig::Rig;
 use crate::{Motion, Rigid};
@@ -45,8 +46,7 @@ fn blend_frames(length: f32) -> usize {
 /// fade over `frames`: smoothstep from 1 at the contact to 0 at
 /// `frames + 1` frames away.
 fn fade(k: usize, frames: usize) -> f32 {
-    let x = (1.0 - k as f32 / (frames + 1) as f32).max(0.0);
-    x * x * (3.0 - 2.0 * x)
+    smoothstep(1.0 - k as f32 / (frames + 1) as f32)
 }
 
 /// Returns a copy of `motion` with the feet locked through `contacts`
@@ -178,35 +178,43 @@ pub const PIVOT_BAND_M: f32 = 0.01;
 /// 3.13 cm on the validation takes against 3.00 with the roll, see
 /// models/README.md).
 fn sole_roll(world: &[Vec<Rigid>], ankle: usize, toe: usize, a: usize, b: usize) -> Vec<Vec3> {
-    let at = |f: usize, j: usize| world[f][j].translation;
-    let lowest = |p: &dyn Fn(usize) -> Vec3| (a..b).map(|f| p(f).y).fold(f32::INFINITY, f32::min);
-    let (ankle_floor, toe_floor) = (lowest(&|f| at(f, ankle)), lowest(&|f| at(f, toe)));
-    let flat = (a..b)
-        .min_by(|&f, &g| {
-            let lift = |f: usize| (at(f, ankle).y - ankle_floor) + (at(f, toe).y - toe_floor);
-            lift(f).total_cmp(&lift(g))
-        })
-        .unwrap_or(a);
-    let under = Vec3::new(0.0, at(flat, toe).y - at(flat, ankle).y, 0.0);
-    let heel_local = world[flat][ankle].rotation.inverse() * under;
-    let heel = |f: usize| at(f, ankle) + world[f][ankle].rotation * heel_local;
-    let heel_floor = lowest(&heel);
+    let frames = &world[a..b];
+    let ankles: Vec<Vec3> = frames.iter().map(|w| w[ankle].translation).collect();
+    let toes: Vec<Vec3> = frames.iter().map(|w| w[toe].translation).collect();
+    let lowest = |p: &[Vec3]| p.iter().map(|p| p.y).fold(f32::INFINITY, f32::min);
+    let (ankle_floor, toe_floor) = (lowest(&ankles), lowest(&toes));
+    let lift = |i: usize| (ankles[i].y - ankle_floor) + (toes[i].y - toe_floor);
+    let flat = (0..frames.len())
+        .min_by(|&i, &j| lift(i).total_cmp(&lift(j)))
+        .unwrap_or(0);
+    let under = Vec3::new(0.0, toes[flat].y - ankles[flat].y, 0.0);
+    let heel_local = frames[flat][ankle].rotation.inverse() * under;
+    let heels: Vec<Vec3> = frames
+        .iter()
+        .map(|w| w[ankle].translation + w[ankle].rotation * heel_local)
+        .collect();
+    let heel_floor = lowest(&heels);
     // Weight of the heel as the pivot.
-    let on_heel = |f: usize| {
-        let lift = (at(f, toe).y - toe_floor) - (heel(f).y - heel_floor);
-        let x = (0.5 + lift / (2.0 * PIVOT_BAND_M)).clamp(0.0, 1.0);
-        x * x * (3.0 - 2.0 * x)
-    };
-    let mid = |f: usize| (at(f, ankle) + at(f, toe)) * 0.5;
-    let mut out = Vec::with_capacity(b - a);
+    let on_heel: Vec<f32> = (0..frames.len())
+        .map(|i| {
+            let lift = (toes[i].y - toe_floor) - (heels[i].y - heel_floor);
+            smoothstep(0.5 + lift / (2.0 * PIVOT_BAND_M))
+        })
+        .collect();
+    let mids: Vec<Vec3> = ankles
+        .iter()
+        .zip(&toes)
+        .map(|(a, t)| (*a + *t) * 0.5)
+        .collect();
+    let mut out = Vec::with_capacity(frames.len());
     let mut now = Vec3::ZERO;
-    for f in a..b {
-        if f > a {
+    for i in 0..frames.len() {
+        if i > 0 {
             // The mid-point's move, less the pivot's (the same point of the
             // foot at both frames).
-            let w = 0.5 * (on_heel(f - 1) + on_heel(f));
-            let pivot = (heel(f) - heel(f - 1)) * w + (at(f, toe) - at(f - 1, toe)) * (1.0 - w);
-            let d = mid(f) - mid(f - 1) - pivot;
+            let w = 0.5 * (on_heel[i - 1] + on_heel[i]);
+            let pivot = (heels[i] - heels[i - 1]) * w + (toes[i] - toes[i - 1]) * (1.0 - w);
+            let d = mids[i] - mids[i - 1] - pivot;
             now += Vec3::new(d.x, 0.0, d.z);
         }
         out.push(now);

@@ -29,8 +29,7 @@ pub const RAMP_FRAMES: usize = 10;
 /// Smoothstep weight of the hold at `k` frames from the nearer end of a
 /// stand (0 at the end, 1 from [`RAMP_FRAMES`] in).
 fn weight(k: usize) -> f32 {
-    let x = (k as f32 / RAMP_FRAMES as f32).min(1.0);
-    x * x * (3.0 - 2.0 * x)
+    crate::blend::smoothstep(k as f32 / RAMP_FRAMES as f32)
 }
 
 /// Returns `motion` held still through the stands of `inputs`
