@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 pub mod character_rig;
 pub mod clients;
+pub mod golden;
 pub mod pad;
 
 /// A fixture joint: name, parent, offset (cm), End Site (cm).

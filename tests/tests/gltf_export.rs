@@ -1,16 +1,21 @@
 //! glTF export: golden file, round trip through the `gltf` crate, and
 //! determinism.
 //!
-//! Golden tolerance: the JSON must match exactly; float data in the buffer
-//! within 1e-6 (integer data exactly). Regenerate on purpose with
+//! Golden tolerance: the JSON's structure and strings exactly, its numbers
+//! (accessor bounds) and the float data in the buffer within 1e-6 (integer
+//! data exactly). Regenerate on purpose with
 //! `UPDATE_GOLDEN=1 cargo test -p fingerwalk-tests --test gltf_export`.
 
 #![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
 
 use fingerwalk_core::{Motion, bvh};
 use fingerwalk_exporters::{gltf_reader, gltf_writer};
+use fingerwalk_tests::golden::assert_json_close;
 use fingerwalk_tests::{scratch_dir, walking_bvh, workspace_root};
 use gltf_json::accessor::ComponentType;
+
+/// Numbers in the golden glTF (JSON and buffer), in their own units.
+const FLOAT_TOLERANCE: f32 = 1e-6;
 
 fn fixture() -> Motion {
     bvh::parse(
@@ -38,7 +43,13 @@ fn gltf_matches_golden() {
     let golden_json = std::fs::read_to_string(&json_path)
         .expect("tests/golden/walk_fixture.gltf missing: run with UPDATE_GOLDEN=1");
     let golden_bin = std::fs::read(&bin_path).expect("golden bin");
-    assert_eq!(json, golden_json, "glTF JSON differs from the golden file");
+    let parse = |text: &str| serde_json::from_str::<serde_json::Value>(text).expect("glTF JSON");
+    assert_json_close(
+        &parse(&json),
+        &parse(&golden_json),
+        FLOAT_TOLERANCE as f64,
+        "walk_fixture.gltf",
+    );
     assert_eq!(bin.len(), golden_bin.len(), "buffer length differs");
     // Compare accessor by accessor: floats within 1e-6, integers exactly.
     let root: gltf_json::Root = serde_json::from_str(&json).expect("json");
@@ -59,7 +70,7 @@ fn gltf_matches_golden() {
                 let x = f32::from_le_bytes(x.try_into().expect("4 bytes"));
                 let y = f32::from_le_bytes(y.try_into().expect("4 bytes"));
                 assert!(
-                    (x - y).abs() <= 1e-6,
+                    (x - y).abs() <= FLOAT_TOLERANCE,
                     "accessor {i} value {k}: {x} vs golden {y}"
                 );
             }

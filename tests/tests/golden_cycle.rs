@@ -2,8 +2,9 @@
 //! built-in model, its best one-stride loop closed in place and with root
 //! motion, written as `.glb` and compared with `tests/golden/cycle/`:
 //! evaluated joint positions within 0.1 mm at every key, the same window,
-//! the same number of keys and the same loop `extras`; two runs give the
-//! same bytes. Regenerate on purpose (a new model, a change to the cycle
+//! the same number of keys and the same loop `extras` (strings exactly,
+//! numbers within `golden::JSON_TOLERANCE`, since tract's kernels follow
+//! the CPU); two runs on this machine give the same bytes. Regenerate on purpose (a new model, a change to the cycle
 //! code) with `UPDATE_GOLDEN=1 cargo test -p fingerwalk-tests --test golden_cycle`.
 
 use fingerwalk_core::compare::compare;
@@ -12,6 +13,7 @@ use fingerwalk_core::session::Session;
 use fingerwalk_core::synth::{self, Model};
 use fingerwalk_exporters::cycle::write_cycle;
 use fingerwalk_exporters::gltf_reader;
+use fingerwalk_tests::golden::{JSON_TOLERANCE, assert_json_close};
 use fingerwalk_tests::{scratch_dir, workspace_root};
 
 /// Largest joint position difference from the golden file, metres.
@@ -71,11 +73,11 @@ fn sample_walk_cycle_matches_its_golden_file() {
                 golden_path.display()
             )
         });
-        assert_eq!(
-            extras(&first),
-            extras(&want_bytes),
-            "{}: loop extras",
-            mode.name()
+        assert_json_close(
+            &extras(&first),
+            &extras(&want_bytes),
+            JSON_TOLERANCE,
+            &format!("{}: loop extras", mode.name()),
         );
         let now = gltf_reader::read_file(&path).expect("read export");
         let want = gltf_reader::read_file(&golden_path).expect("read golden");

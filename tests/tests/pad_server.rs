@@ -14,6 +14,7 @@ use fingerwalk_core::session::Session;
 use fingerwalk_core::session::recorder::{PadEvent, PointerPhase};
 use fingerwalk_pad_server::protocol::{TouchPhase, TouchPoint};
 use fingerwalk_pad_server::{Feet, PHONE_POINTER_BASE, PadServer, ServerConfig, take};
+use fingerwalk_tests::golden::{JSON_TOLERANCE, assert_json_close};
 use fingerwalk_tests::pad::{
     PhoneClient, Tolerance, compare_takes, drain, golden_walk_path, local_events, wait_for, walk,
 };
@@ -288,18 +289,19 @@ fn a_scripted_walk_records_the_golden_take() {
     }
     let expected = std::fs::read_to_string(&path)
         .unwrap_or_else(|e| panic!("{}: {e} (UPDATE_GOLDEN=1 writes it)", path.display()));
-    if text != expected {
-        let line = text
-            .lines()
-            .zip(expected.lines())
-            .position(|(a, b)| a != b)
-            .unwrap_or(text.lines().count().min(expected.lines().count()));
-        panic!(
-            "the local feed no longer records the golden take {} (first difference at line {}; UPDATE_GOLDEN=1 rewrites it, say why in the commit)",
-            path.display(),
-            line + 1
-        );
-    }
+    // The JSON's structure and strings exactly, its numbers (seconds, pad
+    // units) within the golden tolerance: floats are never compared
+    // exactly against a file made on another machine.
+    let parse = |t: &str| serde_json::from_str::<serde_json::Value>(t).expect("take JSON");
+    assert_json_close(
+        &parse(&text),
+        &parse(&expected),
+        JSON_TOLERANCE,
+        &format!(
+            "the local feed no longer records the golden take {}",
+            path.display()
+        ),
+    );
     let golden = Session::from_json_str(&expected, &path).expect("golden loads");
 
     // Through the server: the same events, on the server's clock.

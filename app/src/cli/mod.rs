@@ -29,7 +29,16 @@ use clap::{Parser, Subcommand};
 pub struct Cli {
     #[command(subcommand)]
     pub command: Option<Command>,
+    /// Run the networks on tract's portable kernels: exports byte-identical
+    /// on every x86-64 CPU, the networks about 2.4 times slower (also
+    /// FINGERWALK_PORTABLE=1). Without it, exports are byte-identical on
+    /// the same machine and within 1e-4 m elsewhere (`fingerwalk diff`).
+    #[arg(long, global = true)]
+    pub portable: bool,
 }
+
+/// Environment variable: `1` does what `--portable` does.
+pub const PORTABLE_ENV: &str = "FINGERWALK_PORTABLE";
 
 /// `--character CHAR [--map MAP] [--skin N]` of `synth` and `cycle`.
 #[derive(clap::Args, Debug)]
@@ -338,6 +347,9 @@ pub fn one_line(e: &anyhow::Error) -> String {
 }
 
 pub fn run(cli: Cli) -> anyhow::Result<()> {
+    if cli.portable || std::env::var(PORTABLE_ENV).is_ok_and(|v| v == "1") {
+        fingerwalk_core::synth::use_portable_kernels().map_err(anyhow::Error::msg)?;
+    }
     match cli.command {
         Some(Command::Edit { session }) => fingerwalk::editor::run_native(
             session.as_deref(),

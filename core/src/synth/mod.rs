@@ -33,6 +33,7 @@ pub use model::{
     CONTACT_DIM, CheckedMeta, MetaShapes, Model, ModelError, ModelFiles, ModelMeta, RawNetworks,
     TARGET_DIM, builtin_files,
 };
+pub use onnx::use_portable_kernels;
 pub use standhold::{RAMP_FRAMES, stand_hold, stand_offsets};
 pub use stream::{Stream, StreamState, SynthFrame};
 pub use travel::{SMOOTH_STEPS, travel_offsets};

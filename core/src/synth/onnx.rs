@@ -6,9 +6,49 @@
 //! stream, a whole take, a batch on several threads) use one model.
 
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use tract_onnx::prelude::*;
 use tract_onnx::tract_core::model::TypedSimpleState;
+
+/// Set once a network has been loaded: tract probes the CPU's features
+/// when it first plans a model and keeps the answer for the process, so
+/// the kernel family can be chosen only before that.
+static LOADED: AtomicBool = AtomicBool::new(false);
+
+/// Every x86-64 instruction-set feature that tract has kernels for, taken
+/// away by [`use_portable_kernels`]: what is left are its generic kernels,
+/// plain Rust with a fixed summation order.
+#[cfg(target_arch = "x86_64")]
+const PORTABLE_ISA: &str =
+    "-avx,-avx2,-fma,-f16c,-avx512f,-avx512vnni,-avx512fp16,-avxvnni,-amx-int8,-amx-bf16";
+
+/// Runs every network of this process on tract's generic kernels instead
+/// of the ones this CPU's features select (AVX-512, FMA, AVX), so that an
+/// export is byte-identical on every x86-64 CPU, at about 2.4 times the
+/// networks' cost. The fast kernels differ in the last bits from one CPU
+/// to another (another tile shape, fused multiply-adds), and a recurrent
+/// network carries those bits into every later frame.
+///
+/// Must be called before the first network is loaded; an error says why
+/// not (too late, or not an x86-64 build).
+pub fn use_portable_kernels() -> Result<(), String> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if LOADED.load(Ordering::SeqCst) {
+            return Err(
+                "the portable kernels must be chosen before the first network is loaded".into(),
+            );
+        }
+        tract_onnx::tract_core::tract_linalg::knobs::TRACT_CPU_ISA
+            .set(Some(PORTABLE_ISA.to_string()));
+        Ok(())
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        Err("the portable kernels are for x86-64 builds only".into())
+    }
+}
 
 /// One optimised ONNX network with fixed input shapes, shared.
 pub struct Network {
@@ -48,6 +88,7 @@ impl Network {
         input_shapes: &[Vec<usize>],
         output_lens: &[usize],
     ) -> Result<Self, String> {
+        LOADED.store(true, Ordering::SeqCst);
         let mut model = tract_onnx::onnx()
             .model_for_read(&mut &*bytes)
             .map_err(|e| format!("not a readable ONNX model: {e}"))?;
