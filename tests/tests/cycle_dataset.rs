@@ -50,7 +50,7 @@ fn every_take_with_a_full_stride_loops_seamlessly() {
     assert!(!files.is_empty(), "no .bvh in {}", dir.display());
     let (mut gaps_before, mut gaps, mut vel, mut acc, mut vel_before) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    let (mut speeds, mut cadences) = (Vec::new(), Vec::new());
+    let (mut speeds, mut cadences, mut joint_acc) = (Vec::new(), Vec::new(), Vec::new());
     let mut skipped: Vec<(String, String)> = Vec::new();
     let mut failures = Vec::new();
     for path in &files {
@@ -97,6 +97,7 @@ fn every_take_with_a_full_stride_loops_seamlessly() {
             gaps.push(a.gap_m * 1000.0);
             vel.push(a.velocity_ratio);
             acc.push(a.acceleration_ratio);
+            joint_acc.push(a.joint_acceleration_ratio);
         }
     }
     let looped = speeds.len();
@@ -115,6 +116,11 @@ fn every_take_with_a_full_stride_loops_seamlessly() {
     quantiles("gap after closing", "mm", gaps);
     quantiles("velocity across wrap / p95", "x", vel);
     quantiles("seam acceleration / interior max", "x", acc);
+    quantiles(
+        "seam acceleration / the joint's own interior p95 (worst joint)",
+        "x",
+        joint_acc,
+    );
     quantiles("speed", "m/s", speeds);
     quantiles("cadence", "steps/min", cadences);
     assert!(looped > 0, "no take of {} gave a loop", dir.display());

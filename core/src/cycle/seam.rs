@@ -34,6 +34,13 @@ pub struct SeamMetrics {
     /// foot is the wrap itself; the other foot's landing inside is the
     /// measure.
     pub acceleration_ratio: f32,
+    /// Joint by joint: each joint's acceleration at the wrap over that
+    /// joint's own 95th percentile inside the loop, the largest of these.
+    /// A knee that kicks only at the seam shows here even when some other
+    /// joint moves harder somewhere inside.
+    pub joint_acceleration_ratio: f32,
+    /// The joint (skeleton index) of [`SeamMetrics::joint_acceleration_ratio`].
+    pub worst_joint: usize,
 }
 
 /// The seam numbers: frame N within 1 mm of the next repeat's
@@ -42,6 +49,11 @@ pub struct SeamMetrics {
 pub const MAX_GAP_M: f32 = 1e-3;
 pub const MAX_VELOCITY_RATIO: f32 = 1.2;
 pub const MAX_ACCELERATION_RATIO: f32 = 1.0;
+/// The aim for each joint's acceleration at the wrap: within 1.2 times its
+/// own 95th percentile inside the loop. Reported, not yet part of
+/// [`SeamMetrics::meets`]: a foot that lands at the wrap peaks there in the
+/// mocap too, and the closing does not yet bring every take within it.
+pub const MAX_JOINT_ACCELERATION_RATIO: f32 = 1.2;
 
 impl SeamMetrics {
     /// Whether the seam meets the numbers above.
@@ -86,16 +98,24 @@ pub fn seam_metrics(
     let mut out = SeamMetrics::default();
     let mut speeds = Vec::with_capacity(body.len() * n);
     let (mut wrap_speed, mut interior_acc, mut seam_acc) = (0.0f32, 0.0f32, 0.0f32);
+    let mut joint_acc = Vec::with_capacity(n);
     for &j in body {
         out.gap_m = out.gap_m.max(at(n, j).distance(next(0, j)));
         speeds.extend((0..n - 1).map(|i| at(i + 1, j).distance(at(i, j))));
         wrap_speed = wrap_speed.max(next(0, j).distance(at(n - 1, j)));
-        interior_acc = (1..n - 1)
-            .map(|i| (at(i - 1, j) - 2.0 * at(i, j) + at(i + 1, j)).length())
-            .fold(interior_acc, f32::max);
-        seam_acc = seam_acc
-            .max((at(n - 2, j) - 2.0 * at(n - 1, j) + next(0, j)).length())
+        joint_acc.clear();
+        joint_acc
+            .extend((1..n - 1).map(|i| (at(i - 1, j) - 2.0 * at(i, j) + at(i + 1, j)).length()));
+        interior_acc = joint_acc.iter().copied().fold(interior_acc, f32::max);
+        let at_seam = (at(n - 2, j) - 2.0 * at(n - 1, j) + next(0, j))
+            .length()
             .max((at(n - 1, j) - 2.0 * next(0, j) + next(1, j)).length());
+        seam_acc = seam_acc.max(at_seam);
+        let ratio = at_seam / percentile(&mut joint_acc, 0.95).max(ACCELERATION_FLOOR_M_PER_FRAME2);
+        if ratio > out.joint_acceleration_ratio {
+            out.joint_acceleration_ratio = ratio;
+            out.worst_joint = j;
+        }
     }
     let p95 = percentile(&mut speeds, 0.95).max(VELOCITY_FLOOR_M_PER_FRAME);
     out.velocity_ratio = wrap_speed / p95;
@@ -183,4 +203,34 @@ pub fn loop_steps(contacts: &[Vec<bool>; 2]) -> [usize; 2] {
         // A run starting at frame 0 is an onset when the last frame is up.
         inner + usize::from(c[0] && !c[n - 1])
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A loop of `n + 1` keys with two joints: joint 0 swings hard and
+    /// smoothly (a sine), joint 1 moves gently and kicks only at the wrap.
+    fn two_joints(n: usize, kick_m: f32) -> Vec<Vec3> {
+        let mut p = Vec::new();
+        for i in 0..=n {
+            let u = i as f32 / n as f32 * std::f32::consts::TAU;
+            p.push(Vec3::new(0.3 * u.sin(), 1.0, 0.0));
+            let kick = if i == n - 1 { kick_m } else { 0.0 };
+            p.push(Vec3::new(0.0, 0.5 + 0.01 * u.sin() + kick, 0.0));
+        }
+        p
+    }
+
+    #[test]
+    fn a_joint_that_kicks_only_at_the_wrap_is_named_even_under_the_global_max() {
+        let smooth = seam_metrics(&two_joints(30, 0.0), 2, &[0, 1], Planar::IDENTITY);
+        assert!(smooth.joint_acceleration_ratio < 1.2, "{smooth:?}");
+        let kicked = seam_metrics(&two_joints(30, 0.004), 2, &[0, 1], Planar::IDENTITY);
+        // Joint 0's swing still holds the largest acceleration anywhere...
+        assert!(kicked.acceleration_ratio < 1.0, "{kicked:?}");
+        // ...but against its own motion joint 1 kicks several times over.
+        assert_eq!(kicked.worst_joint, 1, "{kicked:?}");
+        assert!(kicked.joint_acceleration_ratio > 3.0, "{kicked:?}");
+    }
 }
