@@ -4,7 +4,6 @@
 //! stderr. Never a panic for bad input.
 
 mod cli;
-mod safetensors;
 
 use std::process::ExitCode;
 

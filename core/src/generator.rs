@@ -18,6 +18,7 @@
 
 use glam::Vec2;
 
+use crate::hash::SplitMix64;
 use crate::session::{
     Contact, ContactId, Contacts, Foot, Interpolation, MAX_PAD_TO_GROUND_SCALE, Metadata,
     PadSample, Session, SessionParts, SteeringKey, check_style, facing_at_keys,
@@ -184,13 +185,13 @@ pub fn generate(params: &GeneratorParams) -> Session {
         let mut list: Vec<Contact> = Vec::new();
         for k in k_first..=k_last {
             let strike_nominal = phase + k as f64 * cycle;
-            let strike = strike_nominal + rng.symmetric(p.timing_jitter);
-            let lift = strike_nominal + contact_len + rng.symmetric(p.timing_jitter);
+            let strike = strike_nominal + symmetric(&mut rng, p.timing_jitter);
+            let lift = strike_nominal + contact_len + symmetric(&mut rng, p.timing_jitter);
             let mid = strike_nominal + 0.5 * contact_len;
             let (root_mid, yaw_mid) = (root.at(mid), root.yaw_at(mid));
             let jitter = [
-                rng.symmetric(p.position_jitter),
-                rng.symmetric(p.position_jitter),
+                symmetric(&mut rng, p.position_jitter),
+                symmetric(&mut rng, p.position_jitter),
             ];
             let right = right_of(yaw_mid);
             let planted = [
@@ -209,7 +210,7 @@ pub fn generate(params: &GeneratorParams) -> Session {
             let mut samples = Vec::new();
             for t in sample_times(start_secs, end_secs, p.sample_rate) {
                 let local = root.local_of(planted, f64::from(t));
-                let tremor = [rng.symmetric(p.tremor), rng.symmetric(p.tremor)];
+                let tremor = [symmetric(&mut rng, p.tremor), symmetric(&mut rng, p.tremor)];
                 samples.push(PadSample {
                     time_secs: t,
                     pad_position: Vec2::new(
@@ -492,31 +493,8 @@ fn metadata(params: &GeneratorParams, p: &Sanitized) -> Metadata {
     m
 }
 
-/// splitmix64 (Steele, Lea, Flood 2014): tiny, fast, and good enough for
-/// jitter; written out so the output never changes with a crate update.
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn new(seed: u64) -> Self {
-        Self(seed)
-    }
-
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1).
-    fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    /// Triangular in (−amplitude, amplitude): small errors are likelier than
-    /// large ones, as with a real finger, and the bound is hard.
-    fn symmetric(&mut self, amplitude: f64) -> f64 {
-        (self.unit() + self.unit() - 1.0) * amplitude
-    }
+/// Triangular in (−amplitude, amplitude): small errors are likelier than
+/// large ones, as with a real finger, and the bound is hard.
+fn symmetric(rng: &mut SplitMix64, amplitude: f64) -> f64 {
+    (rng.unit_f64() + rng.unit_f64() - 1.0) * amplitude
 }

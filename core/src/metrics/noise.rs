@@ -8,6 +8,7 @@
 
 use glam::Vec2;
 
+use crate::hash::SplitMix64;
 use crate::session::{Contact, Foot, Invalid, PadSample, Session};
 
 /// How much noise, and the seed.
@@ -37,35 +38,15 @@ impl NoiseParams {
 
 /// A seed from a name (FNV-1a, 64 bit): stable across platforms and runs.
 pub fn seed_of(name: &str) -> u64 {
-    name.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
-        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
-    })
+    crate::hash::fnv1a(name.as_bytes())
 }
 
-/// SplitMix64: small, fast and good enough for noise.
-struct Rng(u64);
-
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
+/// Uniform integer in `-r..=r`.
+fn shift(rng: &mut SplitMix64, r: i64) -> i64 {
+    if r <= 0 {
+        return 0;
     }
-
-    /// Uniform in [0, 1).
-    fn unit(&mut self) -> f32 {
-        (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32
-    }
-
-    /// Uniform integer in `-r..=r`.
-    fn shift(&mut self, r: i64) -> i64 {
-        if r <= 0 {
-            return 0;
-        }
-        (self.next_u64() % (2 * r as u64 + 1)) as i64 - r
-    }
+    (rng.next_u64() % (2 * r as u64 + 1)) as i64 - r
 }
 
 /// `v + shift` kept in `lo..=hi`; `v` itself when that range is empty or
@@ -114,10 +95,10 @@ pub struct NoiseApplied {
 /// error only if the noisy session breaks an invariant (a bug, reported
 /// rather than measured as if noisy).
 pub fn with_noise(session: &Session, p: &NoiseParams) -> Result<(Session, NoiseApplied), Invalid> {
-    let mut rng = Rng(p.seed);
+    let mut rng = SplitMix64::new(p.seed);
     let fps = session.fps();
     let last = session.frame_count().saturating_sub(1) as i64;
-    let stride = 1.0 + p.stride_range * (2.0 * rng.unit() - 1.0);
+    let stride = 1.0 + p.stride_range * (2.0 * rng.unit_f32() - 1.0);
     let mut parts = session.clone().into_parts();
     let mut shifted = 0;
     for foot in Foot::BOTH {
@@ -143,10 +124,15 @@ pub fn with_noise(session: &Session, p: &NoiseParams) -> Result<(Session, NoiseA
             // Earliest start: after the previous contact's (noisy) end;
             // latest end: before the next contact's original start (its own
             // start is then kept after this end).
-            let a2 = shifted_within(a, rng.shift(p.timing_frames), (prev_end + 1).max(0), b - 1);
+            let a2 = shifted_within(
+                a,
+                shift(&mut rng, p.timing_frames),
+                (prev_end + 1).max(0),
+                b - 1,
+            );
             let b2 = shifted_within(
                 b,
-                rng.shift(p.timing_frames),
+                shift(&mut rng, p.timing_frames),
                 a2 + 1,
                 (next_start - 1).min(last),
             );
@@ -157,7 +143,7 @@ pub fn with_noise(session: &Session, p: &NoiseParams) -> Result<(Session, NoiseA
                 continue;
             }
             shifted += usize::from(a2 != a) + usize::from(b2 != b);
-            let angle = rng.unit() * std::f32::consts::TAU;
+            let angle = rng.unit_f32() * std::f32::consts::TAU;
             let offset = Vec2::new(angle.cos(), angle.sin()) * p.placement_m;
             // An end that did not move keeps its exact time.
             let start_secs = if a2 == a {
