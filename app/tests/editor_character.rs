@@ -2,7 +2,8 @@
 //! by the project's own exporters (a skinned .glb, a .bvh) opened from the
 //! menu is what the viewport draws; the export dialog writes the take into
 //! a copy of the character's .glb (its nodes, its mesh); a broken file is
-//! a message in the status line, never a crash; Built-in goes back.
+//! a message in the character form (which keeps what was typed), never a
+//! crash; Built-in goes back.
 
 mod common;
 
@@ -219,13 +220,24 @@ fn a_character_from_the_menu_is_drawn_and_exported_onto() {
     let broken = dir.join("broken.glb");
     std::fs::write(&broken, b"not a glTF at all").expect("write");
     choose(&mut h, &broken);
-    let status = status_text(&h);
+    // The form stays open with what was typed and says why, inside it.
+    let dlg = h
+        .state()
+        .rt
+        .character_dialog
+        .as_ref()
+        .expect("the form stays open");
+    assert_eq!(dlg.path, broken.to_string_lossy());
+    let e = dlg.error.clone().unwrap_or_default();
     assert!(
-        status.starts_with("cannot open the character") && status.contains("broken.glb"),
-        "{status}"
+        e.starts_with("cannot open the character") && e.contains("broken.glb"),
+        "{e}"
     );
-    assert!(h.state().rt.status.as_ref().is_some_and(|s| s.is_error));
     assert!(h.state().rt.character.is_some());
+    h.get_by_label("Cancel").click();
+    h.step();
+    h.step();
+    assert!(h.state().rt.character_dialog.is_none());
 
     // Built-in: the model's skeleton again.
     character_menu(&mut h);

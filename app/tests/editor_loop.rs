@@ -85,10 +85,12 @@ fn play_loop_repeats_only_the_region_and_marks_the_seam() {
         region.start_frame as f32 / fps,
         region.end_frame as f32 / fps,
     );
+    h.get_by_label("In place").click();
+    h.step();
+    // One click plays the loop.
     h.get_by_label("Play loop").click();
     h.step();
-    h.get_by_label("Play").click();
-    h.step();
+    assert!(h.state().rt.playback.playing);
     let mut seen_seam = false;
     let mut max_repeat = 0;
     for _ in 0..(3.0 * (b - a) * 30.0) as usize {
@@ -124,8 +126,8 @@ fn play_loop_repeats_only_the_region_and_marks_the_seam() {
     assert_eq!(p.root_mode, RootMode::RootMotion);
     assert!(p.repeats > 1 && p.motion.frame_count() == p.repeats * n + 1);
     assert!(
-        !h.state().export_settings.in_place,
-        "the export follows the preview"
+        !h.state().session().take_settings().in_place,
+        "the take (and its export) follows the preview"
     );
 }
 

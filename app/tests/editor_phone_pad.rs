@@ -1,7 +1,8 @@
 //! The editor's phone pad (issue 16), driven by egui_kittest: File >
 //! Phone pad... starts the server and shows its address; a phone (a
 //! WebSocket client) walks the scripted walk while recording, and the take
-//! has the walk's contacts and turn, as from local touch.
+//! has the walk's contacts and turn, as from local touch, and the export
+//! dialog writes its motion as `fingerwalk synth` would.
 
 mod common;
 
@@ -85,4 +86,10 @@ fn a_phone_records_a_take_through_the_phone_pad_window() {
         s.facing_at(s.duration_secs())
     );
     assert!(s.touch_log().is_some_and(|l| l.len() >= 70));
+    // The phone's take is what Export writes, as `fingerwalk synth` would.
+    step_until(&mut h, "the phone take's synthesis", |a| {
+        a.synthesis_is_current()
+    });
+    // The phone pad's window is not modal; the export dialog is.
+    common::editor::assert_exports_the_session_on_screen(&mut h, "the phone pad's take");
 }

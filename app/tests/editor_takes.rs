@@ -280,8 +280,9 @@ fn the_export_dialog_shows_its_path_and_asks_before_replacing() {
     let dir = scratch("export-replace");
     let out = dir.join("take.glb");
     std::fs::write(&out, "keep me").expect("write");
-    h.state_mut().export_settings.path = out.to_string_lossy().into_owned();
     h.get_by_label("Export...").click();
+    h.step();
+    h.state_mut().export_settings.path = out.to_string_lossy().into_owned();
     h.step();
     h.step();
     let _ = h.get_by_label_contains(&format!("writes {}", out.display()));

@@ -29,7 +29,7 @@ pub enum Error {
     SessionFormat { path: PathBuf, message: String },
     /// A session file of a version this build does not read.
     #[error(
-        "{}: unsupported session version {found} (this build reads version {supported})",
+        "{}: unsupported session version {found} (this build reads versions 1 to {supported})",
         path.display()
     )]
     SessionVersion {

@@ -238,6 +238,7 @@ pub fn generate(params: &GeneratorParams) -> Session {
         contacts,
         steering,
         touch_log: None,
+        take: Default::default(),
     };
     // Every value above is clamped into range and contacts are built in
     // order with gaps, so validation cannot fail; the tests check it too.

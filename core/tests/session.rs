@@ -10,7 +10,8 @@ use fingerwalk_core::Error;
 use fingerwalk_core::generator::{self, GeneratorParams};
 use fingerwalk_core::session::{
     Contact, ContactEdge, ContactId, Edit, EditRefused, Editor, Foot, FootPositionChange,
-    Interpolation, PadSample, Session, SessionParts, SteeringKey, TouchEvent, TouchPhase,
+    Interpolation, LoopRegion, PadSample, Session, SessionParts, SteeringKey, TakeSettings,
+    TouchEvent, TouchPhase,
 };
 use glam::Vec2;
 
@@ -145,7 +146,9 @@ fn json_has_the_documented_shape() {
     let text = small().to_json_string();
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
     assert_eq!(v["format"], "fingerwalk-session");
-    assert_eq!(v["version"], 1);
+    assert_eq!(v["version"], 2);
+    assert_eq!(v["take"]["loop_region"], serde_json::Value::Null);
+    assert_eq!(v["take"]["in_place"], false);
     assert_eq!(v["fps"], 30.0);
     assert_eq!(v["duration_secs"], 4.0);
     assert_eq!(v["style"], "elderly");
@@ -160,20 +163,20 @@ fn json_has_the_documented_shape() {
     let a = text.find("\"a\": \"1\"").unwrap();
     let b = text.find("\"b\": \"2\"").unwrap();
     assert!(a < b);
-    assert!(text.starts_with("{\n  \"format\": \"fingerwalk-session\",\n  \"version\": 1,"));
+    assert!(text.starts_with("{\n  \"format\": \"fingerwalk-session\",\n  \"version\": 2,"));
     assert!(text.ends_with("}\n"));
 }
 
 #[test]
 fn unknown_version_is_a_clear_error() {
-    let text = small_json_with("\"version\": 1", "\"version\": 2");
+    let text = small_json_with("\"version\": 2", "\"version\": 3");
     let err = load_text(&text).unwrap_err();
     assert!(
         matches!(
             err,
             Error::SessionVersion {
-                found: 2,
-                supported: 1,
+                found: 3,
+                supported: 2,
                 ..
             }
         ),
@@ -181,14 +184,106 @@ fn unknown_version_is_a_clear_error() {
     );
     let msg = err.to_string();
     assert!(msg.contains("take.fwalk.json"), "{msg}");
-    assert!(msg.contains("unsupported session version 2"), "{msg}");
+    assert!(msg.contains("unsupported session version 3"), "{msg}");
+    assert!(msg.contains("reads versions 1 to 2"), "{msg}");
+}
+
+/// The small session as a version 1 file wrote it (no `take`).
+fn small_v1_json() -> String {
+    let text = small().to_json_string();
+    let v2 = "\"version\": 2,";
+    assert!(text.contains(v2));
+    let start = text.find("  \"take\": {").expect("a take section");
+    let end = start + text[start..].find("\n  },\n").expect("its end") + "\n  },\n".len();
+    format!("{}{}", &text[..start], &text[end..]).replacen(v2, "\"version\": 1,", 1)
+}
+
+#[test]
+fn a_version_1_file_is_read_with_the_default_take_settings() {
+    let text = small_v1_json();
+    assert!(!text.contains("\"take\""), "{text}");
+    let old = load_text(&text).unwrap();
+    assert_eq!(old, small());
+    assert_eq!(old.take_settings(), &TakeSettings::default());
+    // Saved again, it is a version 2 file.
+    assert!(old.to_json_string().contains("\"version\": 2,"));
+    // A version 1 file has no take settings: one with them is refused.
+    let with = small_json_with("\"version\": 2", "\"version\": 1");
+    let err = load_text(&with).unwrap_err();
+    assert!(err.to_string().contains("take"), "{err}");
+}
+
+#[test]
+fn the_take_settings_round_trip_and_are_checked() {
+    let region = LoopRegion {
+        start_frame: 3,
+        end_frame: 60,
+        foot: Foot::Left,
+        strides: 2,
+    };
+    let mut parts = small_parts();
+    parts.take = TakeSettings {
+        loop_region: Some(region),
+        in_place: true,
+    };
+    let s = Session::from_parts(parts.clone()).unwrap();
+    let back = load_text(&s.to_json_string()).unwrap();
+    assert_eq!(back.take_settings().loop_region, Some(region));
+    assert!(back.take_settings().in_place);
+    // A region past the take's last frame (4 s at 30 fps: frames 0..=120).
+    parts.take.loop_region = Some(LoopRegion {
+        end_frame: 121,
+        ..region
+    });
+    let e = Session::from_parts(parts).unwrap_err();
+    assert_eq!(e.field, "take.loop_region");
+    // The settings are an undo step of their own that does not change what
+    // synthesis reads.
+    let mut editor = Editor::new(small());
+    let content = editor.content_revision();
+    editor
+        .apply(Edit::SetTakeSettings {
+            settings: *s.take_settings(),
+        })
+        .unwrap();
+    assert_eq!(editor.session().take_settings(), s.take_settings());
+    assert_eq!(editor.content_revision(), content);
+    assert_eq!(editor.undo_label(), Some("change the loop settings"));
+    assert!(editor.undo());
+    assert_eq!(editor.session(), &small());
+    assert_eq!(editor.content_revision(), content);
+    assert_eq!(editor.redo_label(), Some("change the loop settings"));
+    let bad = Edit::SetTakeSettings {
+        settings: TakeSettings {
+            loop_region: Some(LoopRegion {
+                start_frame: 10,
+                end_frame: 10,
+                ..region
+            }),
+            in_place: false,
+        },
+    };
+    assert!(matches!(
+        editor.apply(bad),
+        Err(EditRefused::BadLoopRegion { .. })
+    ));
+    // A content edit moves both revisions and names its undo step.
+    editor
+        .apply(Edit::SetStyle {
+            style: Some("normal".into()),
+        })
+        .unwrap();
+    assert_eq!(editor.content_revision(), content + 1);
+    assert_eq!(editor.undo_label(), Some("change the style"));
+    editor.set_last_label("restyle");
+    assert_eq!(editor.undo_label(), Some("restyle"));
 }
 
 #[test]
 fn a_newer_version_is_reported_as_such_even_with_new_fields() {
     // A version-2 file may have fields version 1 does not know: the version
     // must be what the user is told about, not the unknown field.
-    let text = small_json_with("\"version\": 1", "\"version\": 7, \"gait_labels\": []");
+    let text = small_json_with("\"version\": 2", "\"version\": 7, \"gait_labels\": []");
     let err = load_text(&text).unwrap_err();
     assert!(
         matches!(err, Error::SessionVersion { found: 7, .. }),

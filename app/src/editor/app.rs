@@ -25,7 +25,7 @@ use super::phone_pad::PhonePad;
 use super::playback::Playback;
 use super::recording::ActiveRecording;
 use super::stats::FrameStats;
-use super::synth_worker::{ModelInfo, ModelSource, SynthWorker, TakeMotion};
+use super::synth_worker::{ModelInfo, ModelSource, SynthKey, SynthWorker, TakeMotion};
 use super::timeline::TimelineState;
 use super::timeline_map::TimelineView;
 use super::viewport::{CameraSettings, Viewport};
@@ -78,6 +78,8 @@ pub(super) struct ReferenceClip {
 pub(super) enum Pending {
     New,
     Open(PathBuf),
+    /// File > Revert: the take's file read again.
+    Revert(PathBuf),
     Quit,
 }
 
@@ -99,7 +101,8 @@ pub struct Runtime {
     /// (the rest is being re-made).
     pub synth_preview: Option<usize>,
     pub synth_error: Option<String>,
-    pub(super) requested_revision: u64,
+    /// The content of the latest synthesis asked for.
+    pub(super) requested_key: Option<SynthKey>,
     /// When the requested revision was asked for, until its whole take is
     /// shown; `true` once a take for it (a preview) was shown.
     pub(super) requested_at: Option<(std::time::Instant, bool)>,
@@ -108,8 +111,11 @@ pub struct Runtime {
     pub(super) practice: Option<Recorder>,
     pub(super) reference: Option<ReferenceClip>,
     pub(super) show_reference: bool,
-    pub(super) file_dialog: Option<FileDialog>,
+    pub file_dialog: Option<FileDialog>,
     pub(super) pending: Option<Pending>,
+    /// What goes on once the Save As the unsaved-changes question opened
+    /// has saved the take ("Save as..." then quit).
+    pub(super) after_save: Option<Pending>,
     pub(super) recover_offer: Option<PathBuf>,
     /// A Save As target that exists, waiting for "replace it?".
     pub(super) replace_offer: Option<PathBuf>,
@@ -124,12 +130,15 @@ pub struct Runtime {
     pub phone: PhonePad,
     /// The last message for the status bar.
     pub status: Option<StatusLine>,
+    /// The pad shows how to walk forward (see `update_walk_hint`).
+    pub walk_hint: bool,
     /// The highest take number given so far (take-1, take-2, ...).
     pub(super) takes_recorded: usize,
     pub(super) last_time: Option<f64>,
     pub(super) recovery_path: Option<PathBuf>,
     pub(super) last_autosave: f64,
-    pub(super) autosaved_revision: u64,
+    /// The document state last autosaved ([`Document::state_key`]).
+    pub(super) autosaved: Option<(u64, u64)>,
     pub(super) allow_close: bool,
     pub(super) content_counter: u64,
     /// Commands queued by code outside the panels (the smoke replay).
@@ -158,7 +167,7 @@ impl Default for Runtime {
             synth_progress: None,
             synth_preview: None,
             synth_error: None,
-            requested_revision: 0,
+            requested_key: None,
             requested_at: None,
             recording: None,
             practice: None,
@@ -166,6 +175,7 @@ impl Default for Runtime {
             show_reference: false,
             file_dialog: None,
             pending: None,
+            after_save: None,
             recover_offer: None,
             replace_offer: None,
             looping: LoopState::default(),
@@ -173,11 +183,12 @@ impl Default for Runtime {
             character_dialog: None,
             phone: PhonePad::default(),
             status: None,
+            walk_hint: false,
             takes_recorded: 0,
             last_time: None,
             recovery_path: None,
             last_autosave: 0.0,
-            autosaved_revision: 0,
+            autosaved: None,
             allow_close: false,
             content_counter: 0,
             queued: Vec::new(),
@@ -265,6 +276,9 @@ pub struct EditorApp {
     /// The Character menu's choice (None: the built-in body), opened
     /// again at start-up.
     pub character: Option<CharacterChoice>,
+    /// The user has walked forward on the pad once (a planted finger slid
+    /// back): the pad stops showing how at start-up.
+    pub walk_learned: bool,
     #[serde(skip)]
     pub rt: Runtime,
 }
@@ -281,6 +295,7 @@ impl Default for EditorApp {
             export_settings: ExportSettings::default(),
             timeline_view: TimelineView::default(),
             character: None,
+            walk_learned: false,
             rt: Runtime::default(),
         }
     }
@@ -388,12 +403,30 @@ impl EditorApp {
         self.rt.recording.is_some()
     }
 
-    /// True when the synthesized motion matches the current session.
+    /// True when the synthesized motion is the current session's: made
+    /// from this document's content as it is now.
     pub fn synthesis_is_current(&self) -> bool {
         self.rt
             .take
             .as_ref()
-            .is_some_and(|t| t.motion.revision == self.rt.doc.revision())
+            .is_some_and(|t| t.motion.key == self.rt.doc.synth_key())
+    }
+
+    /// A modal dialog or question is open: it owns the keyboard, and no
+    /// shortcut or steering key reaches the editor behind it.
+    pub fn modal_open(&self) -> bool {
+        let rt = &self.rt;
+        rt.file_dialog.is_some()
+            || rt.character_dialog.is_some()
+            || rt.pending.is_some()
+            || rt.recover_offer.is_some()
+            || rt.replace_offer.is_some()
+            || rt.export.open
+    }
+
+    /// The window is closing (Quit, or the answer to unsaved changes).
+    pub fn is_closing(&self) -> bool {
+        self.rt.allow_close
     }
 
     /// The whole editor, drawn into `ui` (the eframe window's root, or a
@@ -409,6 +442,7 @@ impl EditorApp {
         self.poll_worker();
         self.rt.export.poll();
         self.refresh_loop();
+        self.update_walk_hint();
 
         let mut cmds = std::mem::take(&mut self.rt.queued);
         for f in ctx.input(|i| i.raw.dropped_files.clone()) {
@@ -468,7 +502,7 @@ impl EditorApp {
         self.tick_recording(now);
         self.advance_playback(dt);
         self.maybe_resynthesize(false);
-        self.autosave(now);
+        self.autosave(&ctx, now);
         if self.rt.playback.playing
             || self.rt.recording.is_some()
             || self.rt.synth_progress.is_some()

@@ -9,7 +9,7 @@ use std::sync::Arc;
 use fingerwalk_core::cycle::RootMode;
 use fingerwalk_core::features;
 use fingerwalk_core::mocap_session::session_from_motion;
-use fingerwalk_core::session::{Edit, Session, trim};
+use fingerwalk_core::session::{Edit, Session, TakeSettings, trim};
 use fingerwalk_exporters::render::Scene;
 
 use super::app::{EditorApp, NEW_TAKE_SECS, Pending, ReferenceClip, TakeView};
@@ -20,6 +20,7 @@ use super::commands::{
 use super::document::Document;
 use super::export_dialog::ExportSource;
 use super::files::{self, DialogPurpose, FileDialog, Opened};
+use super::looping;
 use super::synth_worker::{self, Reply};
 
 /// Autosave interval while there are unsaved changes.
@@ -49,13 +50,27 @@ impl EditorApp {
             Command::BeginDrag => rt.doc.begin_group(),
             Command::EndDrag => rt.doc.end_group(),
             Command::Undo => {
-                if !recording && !rt.doc.undo() {
-                    rt.set_status(now, "nothing to undo", false);
+                if recording {
+                    return;
+                }
+                let label = rt.doc.undo_label().map(str::to_owned);
+                match label {
+                    Some(l) if rt.doc.undo() => {
+                        rt.set_status(now, format!("undid: {l} (Ctrl+Shift+Z redoes it)"), false);
+                    }
+                    _ => rt.set_status(now, "nothing to undo", false),
                 }
             }
             Command::Redo => {
-                if !recording && !rt.doc.redo() {
-                    rt.set_status(now, "nothing to redo", false);
+                if recording {
+                    return;
+                }
+                let label = rt.doc.redo_label().map(str::to_owned);
+                match label {
+                    Some(l) if rt.doc.redo() => {
+                        rt.set_status(now, format!("redid: {l} (Ctrl+Z undoes it)"), false);
+                    }
+                    _ => rt.set_status(now, "nothing to redo", false),
                 }
             }
             Command::Select(s) => rt.selection = s,
@@ -111,6 +126,11 @@ impl EditorApp {
                     self.open(&path, now);
                 }
             }
+            Command::Revert => match rt.doc.path.clone() {
+                Some(p) if rt.doc.is_dirty() => rt.pending = Some(Pending::Revert(p)),
+                Some(p) => self.open(&p, now),
+                None => rt.set_status(now, "the take has no file to revert to", false),
+            },
             Command::Save => match rt.doc.path.clone() {
                 Some(p) if !files::is_shipped_sample(&p) => self.save_to(&p, now),
                 Some(p) => {
@@ -132,13 +152,17 @@ impl EditorApp {
                     rt.replace_offer = Some(p);
                 } else {
                     self.save_to(&p, now);
+                    self.after_save(ctx, now);
                 }
             }
             Command::ConfirmReplace(yes) => {
-                if let Some(p) = rt.replace_offer.take()
-                    && yes
-                {
-                    self.save_to(&p, now);
+                match rt.replace_offer.take() {
+                    Some(p) if yes => {
+                        self.save_to(&p, now);
+                        self.after_save(ctx, now);
+                    }
+                    // Not saved: what waited for the save does not happen.
+                    _ => self.rt.after_save = None,
                 }
             }
             Command::SessionFromReference => self.session_from_reference(now),
@@ -152,7 +176,7 @@ impl EditorApp {
                 match trim::trimmed(rt.doc.session(), start_secs, end_secs) {
                     Ok(s) => {
                         let d = s.duration_secs();
-                        rt.doc.replace_session(s);
+                        rt.doc.replace_session(s, "trim the take");
                         rt.selection = None;
                         let t = (rt.playback.time_secs - start_secs).clamp(0.0, d);
                         rt.playback.seek(t, d);
@@ -182,7 +206,7 @@ impl EditorApp {
                     files::save_as_start(rt.doc.path.as_deref(), &rt.doc.session().metadata().name);
                 rt.file_dialog = Some(FileDialog::new(DialogPurpose::SaveAs, Some(&start)));
             }
-            Command::Show(Dialog::Export) => rt.export.open = true,
+            Command::Show(Dialog::Export) => self.open_export(now),
             Command::Show(Dialog::OpenCharacter) => {
                 let current = rt.character.as_ref().map(|c| &c.choice);
                 rt.character_dialog = Some(CharacterDialog::new(current));
@@ -197,14 +221,94 @@ impl EditorApp {
                 Toggle::AlternateFeet => self.alternate_feet = on,
                 Toggle::KeepLeadIn => self.keep_lead_in = on,
                 Toggle::ShowReference => rt.show_reference = on && rt.reference.is_some(),
-                Toggle::PlayLoop => rt.looping.set_playing(on),
+                Toggle::PlayLoop => self.play_loop(on),
             },
-            Command::SetLoopRegion(region) => rt.looping.set_region(region),
-            Command::SuggestLoopRegion => rt.looping.suggest_again(),
+            Command::SetLoopRegion(region) => {
+                if recording {
+                    return;
+                }
+                let fits = region.is_none_or(|w| rt.looping.fits(w));
+                if fits {
+                    let settings = TakeSettings {
+                        loop_region: region.map(looping::region_of),
+                        ..*rt.doc.session().take_settings()
+                    };
+                    self.apply(ctx, Command::Edit(Edit::SetTakeSettings { settings }));
+                }
+            }
+            // The suggestion is what is shown when the take has no region
+            // of its own.
+            Command::SuggestLoopRegion => self.apply(ctx, Command::SetLoopRegion(None)),
             Command::SetLoopRootMode(mode) => {
-                rt.looping.root_mode = mode;
-                // The export writes what the preview shows.
-                self.export_settings.in_place = mode == RootMode::InPlace;
+                if recording {
+                    return;
+                }
+                let settings = TakeSettings {
+                    in_place: mode == RootMode::InPlace,
+                    ..*rt.doc.session().take_settings()
+                };
+                self.apply(ctx, Command::Edit(Edit::SetTakeSettings { settings }));
+            }
+        }
+    }
+
+    /// Play loop: plays the loop region on repeat from its start (off:
+    /// stops).
+    fn play_loop(&mut self, on: bool) {
+        let rt = &mut self.rt;
+        rt.looping.set_playing(on);
+        match rt.looping.playing_region() {
+            Some(region) => {
+                let fps = rt.doc.session().fps();
+                let d = rt.doc.session().duration_secs();
+                rt.playback.seek(region.start_frame as f32 / fps, d);
+                rt.playback.playing = true;
+            }
+            None => rt.playback.playing = false,
+        }
+    }
+
+    /// Export...: the dialog, with the output beside the take's file and
+    /// named after it for a document it was not opened for yet, and the
+    /// take on screen synthesized when it is out of date.
+    fn open_export(&mut self, _now: f64) {
+        let rt = &mut self.rt;
+        let doc = (rt.doc.id(), rt.doc.path.clone());
+        if rt.export.opened_for.as_ref() != Some(&doc) {
+            let name = &rt.doc.session().metadata().name;
+            self.export_settings.path = files::export_start(rt.doc.path.as_deref(), name, self.export_settings.format)
+                .to_string_lossy()
+                .into_owned();
+            rt.export.opened_for = Some(doc);
+            rt.export.result = None;
+        }
+        rt.export.open = true;
+        if !self.synthesis_is_current() && self.rt.requested_key != Some(self.rt.doc.synth_key()) {
+            self.maybe_resynthesize(true);
+        }
+    }
+
+    /// After a Save As: the action that waited for it (quit, new, open)
+    /// goes on when the take was saved.
+    fn after_save(&mut self, ctx: &egui::Context, now: f64) {
+        if self.rt.doc.is_dirty() {
+            // The save failed (its error is in the status bar).
+            self.rt.after_save = None;
+            return;
+        }
+        if let Some(pending) = self.rt.after_save.take() {
+            self.go_on(ctx, pending, now);
+        }
+    }
+
+    /// Does what waited for "discard unsaved changes?".
+    fn go_on(&mut self, ctx: &egui::Context, pending: Pending, now: f64) {
+        match pending {
+            Pending::New => self.new_session(now),
+            Pending::Open(p) | Pending::Revert(p) => self.open(&p, now),
+            Pending::Quit => {
+                self.rt.allow_close = true;
+                ctx.send_viewport_cmd(egui::ViewportCommand::Close);
             }
         }
     }
@@ -218,10 +322,12 @@ impl EditorApp {
         }
         if answer == UnsavedAnswer::SaveFirst {
             match self.rt.doc.path.clone() {
-                Some(p) => self.save_to(&p, now),
-                // Nowhere to save yet: ask where, and leave the action.
-                None => {
+                Some(p) if !files::is_shipped_sample(&p) => self.save_to(&p, now),
+                // Nowhere to save yet: ask where; the action goes on once
+                // the take is saved there.
+                _ => {
                     self.apply(ctx, Command::Show(Dialog::SaveAs));
+                    self.rt.after_save = Some(pending);
                     return;
                 }
             }
@@ -230,14 +336,7 @@ impl EditorApp {
                 return;
             }
         }
-        match pending {
-            Pending::New => self.new_session(now),
-            Pending::Open(p) => self.open(&p, now),
-            Pending::Quit => {
-                self.rt.allow_close = true;
-                ctx.send_viewport_cmd(egui::ViewportCommand::Close);
-            }
-        }
+        self.go_on(ctx, pending, now);
     }
 
     fn answer_recover(&mut self, answer: RecoverAnswer, now: f64) {
@@ -247,9 +346,9 @@ impl EditorApp {
         match answer {
             RecoverAnswer::Recover => match Session::load(&path) {
                 Ok(s) => {
-                    self.rt.doc = Document::new(s, None);
-                    self.rt.doc.mark_dirty();
-                    self.after_new_take();
+                    let mut doc = Document::new(s, None);
+                    doc.mark_dirty();
+                    self.set_document(doc);
                     self.rt
                         .set_status(now, "recovered the autosaved take (not saved yet)", false);
                 }
@@ -295,7 +394,9 @@ impl EditorApp {
                 model_take: None,
             });
         }
-        if self.rt.synth_preview.is_some() {
+        // Only the motion of the session on screen: not an edit's preview,
+        // not a take of an earlier state or of another document.
+        if self.rt.synth_preview.is_some() || !self.synthesis_is_current() {
             return None;
         }
         // On a character: the motions shown, already retargeted.
@@ -325,27 +426,23 @@ impl EditorApp {
                     self.rt.model_error = None;
                 }
                 Reply::LoadFailed(e) => self.rt.model_error = Some(e),
-                Reply::Progress {
-                    revision,
-                    done,
-                    total,
-                } => {
-                    if revision == self.rt.requested_revision {
+                Reply::Progress { key, done, total } => {
+                    if Some(key) == self.rt.requested_key {
                         self.rt.synth_progress = Some((done, total));
                     }
                 }
                 Reply::Preview {
-                    revision,
+                    key,
                     take,
                     exact_until,
                 } => {
-                    if revision == self.rt.requested_revision {
+                    if Some(key) == self.rt.requested_key {
                         self.rt.synth_preview = Some(exact_until);
                         self.show_take(take, true);
                     }
                 }
-                Reply::Done { revision, result } => {
-                    if revision != self.rt.requested_revision {
+                Reply::Done { key, result } => {
+                    if Some(key) != self.rt.requested_key {
                         continue;
                     }
                     self.rt.synth_progress = None;
@@ -440,10 +537,15 @@ impl EditorApp {
                     self.rt.character = Some(Arc::new(loaded));
                     self.character = Some(c);
                     self.rt.set_status(now, text, false);
+                    self.rt.character_dialog = None;
                 }
                 Err(e) => {
-                    self.rt
-                        .set_status(now, format!("cannot open the character: {e:#}"), true);
+                    let message = format!("cannot open the character: {e:#}");
+                    // The form stays open with what was typed, and says why.
+                    match &mut self.rt.character_dialog {
+                        Some(d) => d.failed(message),
+                        None => self.rt.set_status(now, message, true),
+                    }
                     return;
                 }
             },
@@ -460,12 +562,15 @@ impl EditorApp {
         let rt = &mut self.rt;
         let take = rt.take.as_ref().filter(|_| rt.recording.is_none());
         let character = rt.character.as_deref();
+        let settings = rt.doc.session().take_settings();
         rt.looping
-            .refresh(take.map(|t| (t.content_id, &t.motion)), character);
+            .refresh(take.map(|t| (t.content_id, &t.motion)), settings, character);
     }
 
-    /// Asks for the whole take when it changed (and no drag is going on),
-    /// or always when `force`.
+    /// Asks for the whole take when its content changed (and no drag is
+    /// going on), or always when `force`. A document that was never
+    /// synthesized (new, opened, recovered) always is, with or without
+    /// auto re-synthesis.
     pub(super) fn maybe_resynthesize(&mut self, force: bool) {
         let rt = &mut self.rt;
         let Some(worker) = &rt.worker else {
@@ -474,16 +579,29 @@ impl EditorApp {
         if rt.model.is_none() || rt.recording.is_some() || rt.doc.in_group() {
             return;
         }
-        let rev = rt.doc.revision();
-        let changed = rev != rt.requested_revision;
-        let first = rt.take.is_none() && rt.requested_revision == 0;
-        if force || (changed && (self.auto_resynthesize || first)) {
-            rt.requested_revision = rev;
+        let key = rt.doc.synth_key();
+        let changed = rt.requested_key != Some(key);
+        let new_document = rt.requested_key.is_none_or(|k| k.document != key.document);
+        if force || (changed && (self.auto_resynthesize || new_document)) {
+            rt.requested_key = Some(key);
             rt.requested_at = Some((std::time::Instant::now(), false));
             rt.synth_progress = Some((0, rt.doc.session().frame_count()));
             rt.synth_error = None;
-            worker.synthesize(rev, rt.doc.session().clone());
+            worker.synthesize(key, rt.doc.session().clone());
         }
+    }
+
+    /// The one way a document arrives (new, opened, recovered, reverted):
+    /// the previous take's motion goes with the previous document, so that
+    /// nothing of it is shown or exported as this one's.
+    pub(super) fn set_document(&mut self, doc: Document) {
+        self.rt.doc = doc;
+        self.rt.take = None;
+        self.rt.synth_preview = None;
+        self.rt.synth_progress = None;
+        self.rt.synth_error = None;
+        self.after_new_take();
+        self.maybe_resynthesize(false);
     }
 
     pub(super) fn after_new_take(&mut self) {
@@ -503,9 +621,7 @@ impl EditorApp {
             .map_or(fingerwalk_core::session::DEFAULT_FPS, |m| m.fps);
         match Session::new(fps, NEW_TAKE_SECS) {
             Ok(s) => {
-                self.rt.doc = Document::new(s, None);
-                self.rt.take = None;
-                self.after_new_take();
+                self.set_document(Document::new(s, None));
                 self.rt.set_status(now, "new take", false);
             }
             Err(e) => self
@@ -517,9 +633,7 @@ impl EditorApp {
     fn open(&mut self, path: &Path, now: f64) {
         match files::open_path(path) {
             Ok(Opened::Session(s)) => {
-                self.rt.doc = Document::new(s, Some(path.to_path_buf()));
-                self.rt.take = None;
-                self.after_new_take();
+                self.set_document(Document::new(s, Some(path.to_path_buf())));
                 files::push_recent(&mut self.recent_files, path);
                 self.rt
                     .set_status(now, format!("opened {}", path.display()), false);
@@ -580,9 +694,10 @@ impl EditorApp {
             .map_err(|e| format!("{}: {e}", r.path.display()));
         match result {
             Ok(s) => {
-                self.rt.doc.replace_session(s);
+                self.rt.doc.replace_session(s, "make a session from the clip");
                 // A new document: saving asks where.
                 self.rt.doc.path = None;
+                self.rt.take = None;
                 self.after_new_take();
                 self.rt.set_status(
                     now,
@@ -594,24 +709,31 @@ impl EditorApp {
         }
     }
 
-    pub(super) fn autosave(&mut self, now: f64) {
+    /// Writes the unsaved take to the recovery file every
+    /// [`AUTOSAVE_SECS`] while it has changes; it asks egui to wake it up
+    /// when the next one is due, so that it runs on its timer even when no
+    /// input comes.
+    pub(super) fn autosave(&mut self, ctx: &egui::Context, now: f64) {
         let rt = &mut self.rt;
         let Some(path) = &rt.recovery_path else {
             return;
         };
-        if now - rt.last_autosave < AUTOSAVE_SECS {
+        let unsaved = rt.doc.is_dirty() && Some(rt.doc.state_key()) != rt.autosaved;
+        if !unsaved {
+            return;
+        }
+        let wait = AUTOSAVE_SECS - (now - rt.last_autosave);
+        if wait > 0.0 || rt.doc.in_group() {
+            ctx.request_repaint_after(std::time::Duration::from_secs_f64(wait.max(0.1)));
             return;
         }
         rt.last_autosave = now;
-        if !rt.doc.is_dirty() || rt.doc.revision() == rt.autosaved_revision || rt.doc.in_group() {
-            return;
-        }
         if let Some(dir) = path.parent() {
             let _ = std::fs::create_dir_all(dir);
         }
         let path: PathBuf = path.clone();
         match rt.doc.session().save(&path) {
-            Ok(()) => rt.autosaved_revision = rt.doc.revision(),
+            Ok(()) => rt.autosaved = Some(rt.doc.state_key()),
             Err(e) => rt.set_status(now, format!("autosave failed: {e}"), true),
         }
     }

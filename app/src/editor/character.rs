@@ -135,14 +135,65 @@ impl LoadedCharacter {
     }
 }
 
+/// One skin of a glTF file, as the dialog lists it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SkinEntry {
+    pub index: usize,
+    pub name: String,
+    pub joints: usize,
+}
+
+impl SkinEntry {
+    /// `0 "Body" (52 joints)`.
+    pub fn label(&self) -> String {
+        format!("{} \"{}\" ({} joints)", self.index, self.name, self.joints)
+    }
+}
+
+/// The skins of a `.glb` or `.gltf` file, from its JSON (the dialog lists
+/// them when there are several); errors name the file.
+pub fn gltf_skins(path: &Path) -> anyhow::Result<Vec<SkinEntry>> {
+    let bytes = std::fs::read(path).with_context(|| format!("{}: cannot read", path.display()))?;
+    let json: &[u8] = if bytes.starts_with(b"glTF") {
+        // Header (12 bytes), then the JSON chunk: its length and type.
+        let len = bytes
+            .get(12..16)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
+            .context("a .glb too short for its header")?;
+        bytes
+            .get(20..20 + len)
+            .with_context(|| format!("{}: the JSON chunk is cut off", path.display()))?
+    } else {
+        &bytes
+    };
+    let doc: serde_json::Value = serde_json::from_slice(json)
+        .with_context(|| format!("{}: not glTF JSON", path.display()))?;
+    let skins = doc["skins"].as_array().cloned().unwrap_or_default();
+    Ok(skins
+        .iter()
+        .enumerate()
+        .map(|(index, s)| SkinEntry {
+            index,
+            name: s["name"].as_str().unwrap_or("").to_owned(),
+            joints: s["joints"].as_array().map_or(0, Vec::len),
+        })
+        .collect())
+}
+
 /// The form of Character > Open character...: the character file, an
-/// optional map file and skin.
+/// optional map file and skin. It stays open, with what was typed, until
+/// a character is read.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct CharacterDialog {
     pub path: String,
     pub map: String,
     pub skin: String,
     pub error: Option<String>,
+    /// The skins of the file named in `path` (listed to pick from when
+    /// there are several).
+    pub skins: Vec<SkinEntry>,
+    /// The path `skins` was read for.
+    skins_of: Option<String>,
 }
 
 impl CharacterDialog {
@@ -157,10 +208,42 @@ impl CharacterDialog {
                     .map(|m| m.display().to_string())
                     .unwrap_or_default(),
                 skin: c.skin.map(|s| s.to_string()).unwrap_or_default(),
-                error: None,
+                ..Self::default()
             },
             None => Self::default(),
         }
+    }
+
+    /// The character could not be read: the form keeps its fields and
+    /// says why (for a file with several skins: pick one of the list).
+    pub fn failed(&mut self, message: String) {
+        self.refresh_skins();
+        let several = self.skins.len() > 1;
+        self.error = Some(if several && self.skin.trim().is_empty() {
+            format!(
+                "{} has {} skins: pick the one to use below",
+                self.path.trim(),
+                self.skins.len()
+            )
+        } else {
+            message
+        });
+    }
+
+    /// Reads the skins of the file named in `path` when it changed.
+    fn refresh_skins(&mut self) {
+        let path = self.path.trim().to_owned();
+        if self.skins_of.as_deref() == Some(path.as_str()) {
+            return;
+        }
+        let p = Path::new(&path);
+        self.skins = match FileKind::from_path(p) {
+            Some(FileKind::Glb | FileKind::Gltf) if p.is_file() => {
+                gltf_skins(p).unwrap_or_default()
+            }
+            _ => Vec::new(),
+        };
+        self.skins_of = Some(path);
     }
 
     /// The choice the form holds, or why it is not one.
@@ -217,15 +300,29 @@ pub fn character_dialog_ui(ctx: &egui::Context, dlg: &mut CharacterDialog) -> Ch
                 );
                 ui.end_row();
                 ui.label("Skin");
-                ui.add(
-                    egui::TextEdit::singleline(&mut dlg.skin)
-                        .hint_text("optional: for a file with several")
-                        .desired_width(80.0),
-                );
+                ui.vertical(|ui| {
+                    if dlg.skins.len() > 1 {
+                        // Several skins: pick one from the list.
+                        let chosen: Option<usize> = dlg.skin.trim().parse().ok();
+                        for s in &dlg.skins {
+                            if ui.radio(chosen == Some(s.index), s.label()).clicked() {
+                                dlg.skin = s.index.to_string();
+                            }
+                        }
+                    } else {
+                        ui.add(
+                            egui::TextEdit::singleline(&mut dlg.skin)
+                                .hint_text("optional: for a file with several")
+                                .desired_width(80.0),
+                        );
+                    }
+                });
                 ui.end_row();
             });
+        dlg.refresh_skins();
         if let Some(e) = &dlg.error {
-            ui.colored_label(egui::Color32::RED, e);
+            // Wrapped inside the dialog, never cut off at its edge.
+            ui.add(egui::Label::new(egui::RichText::new(e).color(egui::Color32::RED)).wrap());
         }
         ui.horizontal(|ui| {
             if ui
@@ -264,7 +361,7 @@ mod tests {
             path: "robot.glb".into(),
             map: " ".into(),
             skin: "".into(),
-            error: None,
+            ..CharacterDialog::default()
         };
         assert_eq!(
             d.choice(),

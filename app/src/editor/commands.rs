@@ -63,7 +63,8 @@ pub enum Toggle {
     ShowReference,
     /// A take starts when Record is pressed, not at the first touch.
     KeepLeadIn,
-    /// Play only the loop region, on repeat (the walk-cycle preview).
+    /// Play the loop region on repeat from its start (the walk-cycle
+    /// preview); off stops it.
     PlayLoop,
 }
 
@@ -105,6 +106,9 @@ pub enum Command {
     NewSession,
     /// Open a session (.fwalk.json) or a BVH (as a reference clip).
     Open(PathBuf),
+    /// Read the take's file again, dropping its unsaved changes (asks
+    /// first).
+    Revert,
     Save,
     /// Save to this file; one that exists (and is not the take's own)
     /// is replaced only after [`Command::ConfirmReplace`].
@@ -127,7 +131,8 @@ pub enum Command {
         end_secs: f32,
     },
 
-    /// The walk cycle's region (None: no loop).
+    /// The walk cycle's region, kept in the take's settings (None: the
+    /// suggested best loop).
     SetLoopRegion(Option<Window>),
     /// Choose the best loop of the take again.
     SuggestLoopRegion,

@@ -33,7 +33,9 @@ pub struct ExportSettings {
     pub first_frame: usize,
     /// Last frame (inclusive); 0 = the end of the take.
     pub last_frame: usize,
-    /// Remove the horizontal root motion (the character walks on the spot).
+    /// Remove the horizontal root motion (the character walks on the spot):
+    /// the take's own setting, which the dialog shows and changes.
+    #[serde(skip)]
     pub in_place: bool,
     /// Export the raw network output instead of the foot-locked motion.
     pub raw: bool,
@@ -98,6 +100,9 @@ struct ExportJob {
 #[derive(Default)]
 pub struct ExportDialog {
     pub open: bool,
+    /// The document (its identity and file) the output path was last set
+    /// for: a new document gets the default path beside its own file.
+    pub opened_for: Option<(u64, Option<PathBuf>)>,
     job: Option<ExportJob>,
     /// The last export's outcome: Ok(message) or Err(message).
     pub result: Option<Result<String, String>>,
@@ -345,59 +350,83 @@ fn export_on_character(
     })
 }
 
-/// The dialog window. `source` is None while there is nothing to export.
+/// What the dialog knows of the take besides its settings.
+pub struct ExportContext {
+    /// Frames of the take (or of the reference clip).
+    pub frames: usize,
+    pub take_fps: f32,
+    /// The reference clip is exported (one motion, no loop region).
+    pub reference: bool,
+    /// The take is being synthesized (nothing to export yet).
+    pub synthesizing: bool,
+}
+
+/// A setting that does not apply now: shown disabled, with why.
+fn why_not(ui: &mut egui::Ui, reason: Option<&str>) {
+    if let Some(r) = reason {
+        ui.weak(r);
+    }
+}
+
+/// The dialog (a modal: it owns the keyboard while it is open). `source`
+/// is None while there is nothing to export.
 pub fn export_dialog_ui(
     ctx: &egui::Context,
     dlg: &mut ExportDialog,
     settings: &mut ExportSettings,
     source: Option<ExportSource>,
-    frames: usize,
-    take_fps: f32,
+    info: &ExportContext,
 ) {
     dlg.poll();
     if !dlg.open {
         return;
     }
-    let mut open = dlg.open;
+    let frames = info.frames;
+    let take_fps = info.take_fps;
+    let mut close = false;
     let mut start = false;
-    egui::Window::new(super::ids::EXPORT_WINDOW)
-        .open(&mut open)
-        .collapsible(false)
-        .resizable(false)
-        .show(ctx, |ui| {
-            egui::Grid::new(super::ids::EXPORT_GRID)
-                .num_columns(2)
-                .show(ui, |ui| {
-                    ui.label("Format");
-                    egui::ComboBox::from_id_salt(super::ids::EXPORT_FORMAT_COMBO)
-                        .selected_text(settings.format.label())
-                        .show_ui(ui, |ui| {
-                            for f in Format::ALL {
-                                if ui
-                                    .selectable_label(settings.format == f, f.label())
-                                    .clicked()
-                                {
-                                    settings.format = f;
-                                    settings.path = f
-                                        .rename_for(Path::new(&settings.path))
-                                        .to_string_lossy()
-                                        .into_owned();
-                                }
+    let modal = egui::Modal::new(super::ids::export_dialog()).show(ctx, |ui| {
+        ui.set_width(560.0);
+        ui.heading("Export");
+        egui::Grid::new(super::ids::EXPORT_GRID)
+            .num_columns(2)
+            .show(ui, |ui| {
+                ui.label("Format");
+                egui::ComboBox::from_id_salt(super::ids::EXPORT_FORMAT_COMBO)
+                    .selected_text(settings.format.label())
+                    .show_ui(ui, |ui| {
+                        for f in Format::ALL {
+                            if ui
+                                .selectable_label(settings.format == f, f.label())
+                                .clicked()
+                            {
+                                settings.format = f;
+                                settings.path = f
+                                    .rename_for(Path::new(&settings.path))
+                                    .to_string_lossy()
+                                    .into_owned();
                             }
-                        });
-                    ui.end_row();
-                    ui.label(if settings.format == Format::Png {
-                        "Folder"
-                    } else {
-                        "File"
+                        }
                     });
-                    ui.vertical(|ui| {
-                        ui.add(egui::TextEdit::singleline(&mut settings.path).desired_width(320.0));
-                        ui.weak(format!("writes {}", target_path(settings).display()));
-                    });
-                    ui.end_row();
-                    ui.label("Frames");
-                    ui.horizontal(|ui| {
+                ui.end_row();
+                ui.label(if settings.format == Format::Png {
+                    "Folder"
+                } else {
+                    "File"
+                });
+                ui.vertical(|ui| {
+                    ui.add(egui::TextEdit::singleline(&mut settings.path).desired_width(380.0));
+                    ui.weak(format!("writes {}", target_path(settings).display()));
+                });
+                ui.end_row();
+                // A walk cycle of a motion file is the loop region's
+                // frames: the range does not apply.
+                let has_loop = !info.reference
+                    && source.as_ref().is_none_or(|s| s.loop_region.is_some());
+                let cycle = settings.cycle && settings.format.is_motion_file() && has_loop;
+                ui.label("Frames");
+                ui.horizontal(|ui| {
+                    ui.add_enabled_ui(!cycle, |ui| {
                         ui.add(
                             egui::DragValue::new(&mut settings.first_frame)
                                 .range(1..=frames.max(1)),
@@ -406,150 +435,175 @@ pub fn export_dialog_ui(
                         ui.add(
                             egui::DragValue::new(&mut settings.last_frame).range(0..=frames.max(1)),
                         );
-                        ui.weak(format!("(0 = end; the take has {frames})"));
                     });
-                    ui.end_row();
-                    ui.label("Frame rate");
-                    ui.horizontal(|ui| {
-                        let current = if settings.fps > 0.0 {
-                            format!("{} fps", fps_text(settings.fps))
-                        } else {
-                            format!("the take's ({} fps)", fps_text(take_fps))
-                        };
-                        egui::ComboBox::from_id_salt(super::ids::EXPORT_FPS_COMBO)
-                            .selected_text(current)
-                            .show_ui(ui, |ui| {
+                    if cycle {
+                        why_not(ui, Some("the walk cycle is the loop region's frames"));
+                    } else {
+                        ui.weak(format!("(0 = end; the take has {frames})"));
+                    }
+                });
+                ui.end_row();
+                ui.label("Frame rate");
+                ui.horizontal(|ui| {
+                    let current = if settings.fps > 0.0 {
+                        format!("{} fps", fps_text(settings.fps))
+                    } else {
+                        format!("the take's ({} fps)", fps_text(take_fps))
+                    };
+                    egui::ComboBox::from_id_salt(super::ids::EXPORT_FPS_COMBO)
+                        .selected_text(current)
+                        .show_ui(ui, |ui| {
+                            ui.selectable_value(
+                                &mut settings.fps,
+                                0.0,
+                                format!("the take's ({} fps)", fps_text(take_fps)),
+                            );
+                            for f in FPS_PRESETS {
                                 ui.selectable_value(
                                     &mut settings.fps,
-                                    0.0,
-                                    format!("the take's ({} fps)", fps_text(take_fps)),
+                                    f,
+                                    format!("{} fps", fps_text(f)),
                                 );
-                                for f in FPS_PRESETS {
-                                    ui.selectable_value(
-                                        &mut settings.fps,
-                                        f,
-                                        format!("{} fps", fps_text(f)),
-                                    );
-                                }
-                            });
-                        ui.add(
-                            egui::DragValue::new(&mut settings.fps)
-                                .range(0.0..=resample::MAX_FPS)
-                                .speed(0.1)
-                                .suffix(" fps"),
-                        )
-                        .on_hover_text("0 = the take's own rate; other rates resample the motion");
-                    });
-                    ui.end_row();
-                    ui.label("Root motion");
-                    ui.horizontal(|ui| {
-                        ui.radio_value(&mut settings.in_place, false, "with root motion");
-                        ui.radio_value(&mut settings.in_place, true, "in place");
-                    });
-                    ui.end_row();
-                    if settings.format.is_motion_file() {
-                        ui.label("Loop");
-                        ui.horizontal(|ui| {
-                            match source.as_ref().and_then(|s| s.loop_region) {
-                                Some(w) => {
-                                    ui.checkbox(&mut settings.cycle, "walk cycle of the loop region")
-                                        .on_hover_text(
-                                            "a seamless loop of the timeline's loop region, instead of the frames",
-                                        );
-                                    ui.weak(format!(
-                                        "frames {}-{}, {} stride(s)",
-                                        w.start_frame + 1,
-                                        w.end_frame,
-                                        w.strides
-                                    ));
-                                }
-                                None => {
-                                    ui.checkbox(&mut settings.cycle, "walk cycle of")
-                                        .on_hover_text(
-                                            "a seamless loop cut from the take (the stride with the best seam), instead of the frames",
-                                        );
-                                    ui.add_enabled(
-                                        settings.cycle,
-                                        egui::DragValue::new(&mut settings.cycle_strides)
-                                            .range(1..=8)
-                                            .suffix(" stride(s)"),
-                                    );
-                                }
                             }
                         });
-                        ui.end_row();
+                    ui.add(
+                        egui::DragValue::new(&mut settings.fps)
+                            .range(0.0..=resample::MAX_FPS)
+                            .speed(0.1)
+                            .suffix(" fps"),
+                    )
+                    .on_hover_text("0 = the take's own rate; other rates resample the motion");
+                });
+                ui.end_row();
+                ui.label("Root motion");
+                ui.horizontal(|ui| {
+                    ui.radio_value(&mut settings.in_place, false, "with root motion");
+                    ui.radio_value(&mut settings.in_place, true, "in place");
+                    ui.weak("(the take's setting, as on the toolbar)");
+                });
+                ui.end_row();
+                ui.label("Loop");
+                ui.horizontal(|ui| {
+                    let reason = if !settings.format.is_motion_file() {
+                        Some("PNG frames are not a loop: choose a motion file")
+                    } else if info.reference {
+                        Some("the reference clip has no loop region")
+                    } else if !has_loop {
+                        Some("the take has no full stride to loop")
+                    } else {
+                        None
+                    };
+                    let region = source.as_ref().and_then(|s| s.loop_region);
+                    ui.add_enabled_ui(reason.is_none(), |ui| {
+                        ui.checkbox(&mut settings.cycle, "walk cycle of the loop region")
+                            .on_hover_text(
+                                "a seamless loop of the timeline's loop region, instead of the frames",
+                            );
+                    });
+                    match (reason, region) {
+                        (Some(r), _) => why_not(ui, Some(r)),
+                        (None, Some(w)) => {
+                            ui.weak(format!(
+                                "frames {}-{}, {} stride(s)",
+                                w.start_frame + 1,
+                                w.end_frame,
+                                w.strides
+                            ));
+                        }
+                        (None, None) => {}
                     }
-                    ui.label("Motion");
-                    ui.horizontal(|ui| {
+                });
+                ui.end_row();
+                ui.label("Motion");
+                ui.horizontal(|ui| {
+                    ui.add_enabled_ui(!info.reference, |ui| {
                         ui.radio_value(&mut settings.raw, false, "cleaned (foot lock)");
                         ui.radio_value(&mut settings.raw, true, "raw");
                     });
+                    if info.reference {
+                        why_not(ui, Some("the reference clip is one motion"));
+                    }
+                });
+                ui.end_row();
+                if settings.format == Format::Png {
+                    ui.label("Size");
+                    ui.horizontal(|ui| {
+                        ui.add(egui::DragValue::new(&mut settings.png_width).range(16..=8192));
+                        ui.label("x");
+                        ui.add(egui::DragValue::new(&mut settings.png_height).range(16..=8192));
+                        ui.weak("camera as in the viewport");
+                    });
                     ui.end_row();
-                    if settings.format == Format::Png {
-                        ui.label("Size");
-                        ui.horizontal(|ui| {
-                            ui.add(egui::DragValue::new(&mut settings.png_width).range(16..=8192));
-                            ui.label("x");
-                            ui.add(egui::DragValue::new(&mut settings.png_height).range(16..=8192));
-                            ui.weak("camera as in the viewport");
-                        });
-                        ui.end_row();
-                    }
-                });
-            ui.separator();
-            if let Some(job) = &dlg.job {
-                let d = job.done.load(Ordering::Relaxed);
-                let total = job.total.load(Ordering::Relaxed).max(1);
-                ui.add(
-                    egui::ProgressBar::new(d as f32 / total as f32).text(format!("{d} / {total}")),
-                );
-                ui.ctx().request_repaint();
-            }
-            match &dlg.result {
-                Some(Ok(m)) => {
-                    ui.colored_label(egui::Color32::from_rgb(80, 200, 100), format!("Done: {m}"));
                 }
-                Some(Err(e)) => {
-                    ui.colored_label(egui::Color32::from_rgb(240, 90, 80), format!("Failed: {e}"));
+            });
+        ui.separator();
+        if let Some(job) = &dlg.job {
+            let d = job.done.load(Ordering::Relaxed);
+            let total = job.total.load(Ordering::Relaxed).max(1);
+            ui.add(egui::ProgressBar::new(d as f32 / total as f32).text(format!("{d} / {total}")));
+            ui.ctx().request_repaint();
+        }
+        match &dlg.result {
+            Some(Ok(m)) => {
+                ui.colored_label(egui::Color32::from_rgb(80, 200, 100), format!("Done: {m}"));
+            }
+            Some(Err(e)) => {
+                ui.colored_label(egui::Color32::from_rgb(240, 90, 80), format!("Failed: {e}"));
+            }
+            None => {}
+        }
+        let can = source.is_some() && dlg.job.is_none();
+        let target = target_path(settings);
+        if dlg.confirm_replace.as_ref().is_some_and(|p| *p != target) {
+            dlg.confirm_replace = None;
+        }
+        if let Some(p) = dlg.confirm_replace.clone() {
+            ui.colored_label(
+                egui::Color32::from_rgb(240, 170, 80),
+                format!("{} exists. Replace it?", p.display()),
+            );
+            ui.horizontal(|ui| {
+                if ui.button("Replace").clicked() {
+                    dlg.confirm_replace = None;
+                    start = true;
                 }
-                None => {}
-            }
-            let can = source.is_some() && dlg.job.is_none();
-            let target = target_path(settings);
-            if dlg.confirm_replace.as_ref().is_some_and(|p| *p != target) {
-                dlg.confirm_replace = None;
-            }
-            if let Some(p) = dlg.confirm_replace.clone() {
-                ui.colored_label(
-                    egui::Color32::from_rgb(240, 170, 80),
-                    format!("{} exists. Replace it?", p.display()),
-                );
-                ui.horizontal(|ui| {
-                    if ui.button("Replace").clicked() {
-                        dlg.confirm_replace = None;
-                        start = true;
-                    }
-                    if ui.button("Cancel").clicked() {
-                        dlg.confirm_replace = None;
-                    }
-                });
-            } else {
+                if ui.button("Cancel").clicked() {
+                    dlg.confirm_replace = None;
+                }
+            });
+        } else {
+            ui.horizontal(|ui| {
                 let button = ui.add_enabled(can, egui::Button::new("Export"));
+                if ui.button("Close").clicked() {
+                    close = true;
+                }
                 if source.is_none() {
-                    ui.weak("nothing to export yet (synthesis has not finished)");
+                    ui.weak(if info.synthesizing {
+                        "synthesizing the take on screen…"
+                    } else {
+                        "nothing to export yet: the take is not synthesized (Re-synthesize)"
+                    });
                 }
                 if button.clicked() {
                     if target.exists() {
-                        dlg.confirm_replace = Some(target);
+                        dlg.confirm_replace = Some(target.clone());
                     } else {
                         start = true;
                     }
                 }
-            }
-        });
-    dlg.open = open;
+            });
+        }
+    });
+    if close || (modal.should_close() && dlg.confirm_replace.is_none()) {
+        dlg.open = false;
+    }
     if start && let Some(src) = source {
-        dlg.start(settings, src, ctx.clone());
+        // A walk cycle only of a loop region the dialog showed.
+        let settings = ExportSettings {
+            cycle: settings.cycle && src.loop_region.is_some(),
+            ..settings.clone()
+        };
+        dlg.start(&settings, src, ctx.clone());
     }
 }
 

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Context as _;
 use fingerwalk_core::session::Session;
 use fingerwalk_core::{FileKind, Motion};
+use fingerwalk_exporters::export::Format;
 
 /// The application id: eframe's storage folder name.
 pub const APP_ID: &str = "fingerwalk";
@@ -94,6 +95,12 @@ pub fn save_as_start(current: Option<&Path>, take_name: &str) -> PathBuf {
         .and_then(Path::parent)
         .filter(|d| !d.as_os_str().is_empty())
         .map_or_else(takes_dir, Path::to_path_buf);
+    unused_name(&dir, &safe_stem(take_name))
+}
+
+/// A take's name as a file name: letters, digits, `-` and `_` (others
+/// become `-`), "take" when nothing is left.
+fn safe_stem(take_name: &str) -> String {
     let stem: String = take_name
         .chars()
         .map(|c| {
@@ -104,12 +111,27 @@ pub fn save_as_start(current: Option<&Path>, take_name: &str) -> PathBuf {
             }
         })
         .collect();
-    let stem = if stem.trim_matches('-').is_empty() {
+    if stem.trim_matches('-').is_empty() {
         "take".to_owned()
     } else {
         stem
+    }
+}
+
+/// Where an export goes by default: beside the take's file and named
+/// after it (`walk.fwalk.json` -> `walk.glb`); a take without a file (or a
+/// shipped sample) goes to [`takes_dir`], named after the take.
+pub fn export_start(session: Option<&Path>, take_name: &str, format: Format) -> PathBuf {
+    let ext = fingerwalk_core::session::FILE_EXTENSION;
+    let file_stem = session.and_then(Path::file_name).map(|n| {
+        let n = n.to_string_lossy();
+        n.strip_suffix(ext).unwrap_or(&n).to_owned()
+    });
+    let base = match session.filter(|p| !is_shipped_sample(p)) {
+        Some(p) => p.with_file_name(file_stem.unwrap_or_else(|| safe_stem(take_name))),
+        None => takes_dir().join(file_stem.map_or_else(|| safe_stem(take_name), |s| safe_stem(&s))),
     };
-    unused_name(&dir, &stem)
+    format.output_path(&base)
 }
 
 /// `dir/stem.fwalk.json`, or `stem-2`, `stem-3`, ... when that exists.
@@ -352,6 +374,36 @@ mod tests {
             dir.join("take.fwalk.json")
         );
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn exports_go_beside_the_take_and_are_named_after_it() {
+        let dir = std::env::temp_dir().join(format!("fw-export-start-{}", std::process::id()));
+        let take = dir.join("my walk.fwalk.json");
+        assert_eq!(
+            export_start(Some(&take), "take-2", Format::Glb),
+            dir.join("my walk.glb")
+        );
+        assert_eq!(
+            export_start(Some(&take), "", Format::Bvh),
+            dir.join("my walk.bvh")
+        );
+        // PNG frames: a folder of that name.
+        assert_eq!(
+            export_start(Some(&take), "", Format::Png),
+            dir.join("my walk")
+        );
+        // No file yet: the takes folder, named after the take.
+        assert_eq!(
+            export_start(None, "take-3", Format::Glb),
+            takes_dir().join("take-3.glb")
+        );
+        // A shipped sample is not written beside.
+        let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("../samples/walk.fwalk.json");
+        assert_eq!(
+            export_start(Some(&sample), "walk", Format::Glb),
+            takes_dir().join("walk.glb")
+        );
     }
 
     #[test]

@@ -21,9 +21,6 @@ pub const INSPECTOR_TAKE_GRID: &str = "inspector-take";
 pub const EXPORT_GRID: &str = "export-grid";
 pub const CHARACTER_GRID: &str = "character-grid";
 
-/// The export window (its title is its id).
-pub const EXPORT_WINDOW: &str = "Export";
-
 /// Combo boxes (egui's `id_salt`).
 pub const STYLE_COMBO: &str = "timeline-style";
 pub const INTERPOLATION_COMBO: &str = "inspector-interp";
@@ -77,6 +74,10 @@ pub fn replace_prompt() -> Id {
 
 pub fn file_dialog() -> Id {
     Id::unique("file-dialog")
+}
+
+pub fn export_dialog() -> Id {
+    Id::unique("export-dialog")
 }
 
 pub fn character_dialog() -> Id {

@@ -1,11 +1,13 @@
-//! The editor's walk-cycle state: the loop region on the timeline (a
-//! suggestion for every new synthesis, kept while it still fits the take),
-//! the windows its ends snap to, and the preview that plays only the
-//! region on repeat, in place or with root motion.
+//! The editor's walk-cycle state: the loop region on the timeline (the
+//! one the user chose, kept in the session's settings while it still fits
+//! the take, else a suggestion for every new synthesis), the windows its
+//! ends snap to, and the preview that plays only the region on repeat, in
+//! place or with root motion (the take's setting too).
 
 use std::sync::Arc;
 
 use fingerwalk_core::cycle::{RootMode, Window};
+use fingerwalk_core::session::{LoopRegion, TakeSettings};
 use fingerwalk_exporters::render::Scene;
 
 use super::character::LoadedCharacter;
@@ -18,22 +20,26 @@ pub struct PreviewView {
     pub motion: Arc<fingerwalk_core::Motion>,
     pub scene: Arc<Scene>,
     pub content_id: u64,
+    /// The take it was cut from (its content id).
+    take: u64,
 }
 
 #[derive(Default)]
 pub struct LoopState {
-    /// The region, when the take has a full stride.
+    /// The region shown and exported: the take's chosen one while it fits
+    /// the take, else the suggestion; None when the take has no full
+    /// stride.
     pub region: Option<Window>,
     /// Every loop window of the current take (where the region snaps).
     pub windows: Vec<Window>,
     /// The take the windows were found in (its content id).
     windows_of: Option<u64>,
-    /// The user placed or dragged the region: a new synthesis keeps it
-    /// when it still fits instead of suggesting another.
-    chosen: bool,
+    /// The best loop of the take (what is shown when none was chosen).
+    suggestion: Option<Window>,
+    /// The region is the one the user chose (kept in the session).
+    pub chosen: bool,
     /// Play only the region, on repeat.
     pub playing: bool,
-    pub root_mode: RootMode,
     /// Repeats played since the preview started (the root-motion preview
     /// walks on for a few before it starts over).
     pub repeat: usize,
@@ -41,6 +47,35 @@ pub struct LoopState {
     /// Why the region cannot be previewed (shown instead).
     pub error: Option<String>,
     counter: u64,
+}
+
+/// A session's loop region as the cycle's window.
+pub fn window_of(r: LoopRegion) -> Window {
+    Window {
+        start_frame: r.start_frame,
+        end_frame: r.end_frame,
+        foot: r.foot,
+        strides: r.strides,
+    }
+}
+
+/// A cycle window as the session stores it.
+pub fn region_of(w: Window) -> LoopRegion {
+    LoopRegion {
+        start_frame: w.start_frame,
+        end_frame: w.end_frame,
+        foot: w.foot,
+        strides: w.strides,
+    }
+}
+
+/// The take's root mode, from its settings.
+pub fn root_mode(settings: &TakeSettings) -> RootMode {
+    if settings.in_place {
+        RootMode::InPlace
+    } else {
+        RootMode::RootMotion
+    }
 }
 
 impl LoopState {
@@ -54,40 +89,32 @@ impl LoopState {
         self.repeat = 0;
     }
 
-    /// The user's region (None removes it).
-    pub fn set_region(&mut self, region: Option<Window>) {
-        if region.is_none_or(|w| loop_region::still_fits(&self.windows, w)) {
-            self.region = region;
-            self.chosen = region.is_some();
-            self.repeat = 0;
-            if region.is_none() {
-                self.playing = false;
-            }
-        }
+    /// Whether `region` may be chosen: one of the take's loop windows.
+    pub fn fits(&self, region: Window) -> bool {
+        loop_region::still_fits(&self.windows, region)
     }
 
-    /// Forget the user's choice: the next refresh suggests the best loop.
-    pub fn suggest_again(&mut self) {
-        self.chosen = false;
-        self.windows_of = None;
-    }
-
-    /// A different take (recorded, opened, new): its own suggestion.
+    /// A different take (recorded, opened, new): its own windows and
+    /// suggestion.
     pub fn new_take(&mut self) {
         self.region = None;
+        self.suggestion = None;
         self.chosen = false;
         self.windows_of = None;
+        self.windows.clear();
         self.playing = false;
         self.preview = None;
         self.error = None;
     }
 
     /// Brings the windows, the region and the preview up to date with the
-    /// synthesized take (None while there is none, or while recording);
-    /// the preview is drawn on `character` when there is one.
+    /// synthesized take (None while there is none, or while recording) and
+    /// the take's settings (its chosen region and root mode); the preview
+    /// is drawn on `character` when there is one.
     pub fn refresh(
         &mut self,
         take: Option<(u64, &TakeMotion)>,
+        settings: &TakeSettings,
         character: Option<&LoadedCharacter>,
     ) {
         let Some((content_id, take)) = take else {
@@ -96,30 +123,32 @@ impl LoopState {
         if self.windows_of != Some(content_id) {
             self.windows_of = Some(content_id);
             self.windows = loop_region::windows(&take.cleaned, &take.contacts);
-            let keep = self.chosen
-                && self
-                    .region
-                    .is_some_and(|w| loop_region::still_fits(&self.windows, w));
-            if !keep {
-                self.region = loop_region::suggest(&take.cleaned, &take.contacts);
-                self.chosen = false;
-            }
-            if self.region.is_none() {
-                self.playing = false;
-            }
-            self.preview = None;
+            self.suggestion = loop_region::suggest(&take.cleaned, &take.contacts);
+        }
+        let chosen = settings
+            .loop_region
+            .map(window_of)
+            .filter(|w| self.fits(*w));
+        self.chosen = chosen.is_some();
+        let region = chosen.or(self.suggestion);
+        if region != self.region {
+            self.region = region;
+            self.repeat = 0;
+        }
+        if self.region.is_none() {
+            self.playing = false;
         }
         let Some(region) = self.playing_region() else {
             return;
         };
-        let fresh = self
-            .preview
-            .as_ref()
-            .is_some_and(|p| p.preview.region == region && p.preview.root_mode == self.root_mode);
+        let mode = root_mode(settings);
+        let fresh = self.preview.as_ref().is_some_and(|p| {
+            p.preview.region == region && p.preview.root_mode == mode && p.take == content_id
+        });
         if fresh {
             return;
         }
-        match LoopPreview::new(&take.cleaned, &take.contacts, region, self.root_mode) {
+        match LoopPreview::new(&take.cleaned, &take.contacts, region, mode) {
             Ok(preview) => {
                 self.counter += 1;
                 // On the character: the preview retargeted (the built-in
@@ -140,6 +169,7 @@ impl LoopState {
                     motion: Arc::new(motion),
                     scene: Arc::new(scene),
                     content_id: 3_000_000 + self.counter,
+                    take: content_id,
                     preview,
                 });
                 self.error = None;

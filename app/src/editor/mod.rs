@@ -41,6 +41,18 @@ pub const STATS_ENV: &str = "FINGERWALK_STATS";
 /// Environment variable: replay a recording, save a screenshot to this
 /// PNG path and quit (the smoke test).
 pub const SMOKE_ENV: &str = "FINGERWALK_SMOKE_SCREENSHOT";
+/// Environment variable: the window's size, `WIDTHxHEIGHT` in points
+/// (`1280x720`), e.g. to see the layout on a small screen.
+pub const WINDOW_SIZE_ENV: &str = "FINGERWALK_WINDOW_SIZE";
+
+/// The window's size from [`WINDOW_SIZE_ENV`] (`1280x720`), if it is set
+/// and says one.
+fn window_size_from_env() -> Option<[f32; 2]> {
+    let v = std::env::var(WINDOW_SIZE_ENV).ok()?;
+    let (w, h) = v.trim().split_once(['x', 'X'])?;
+    let size = [w.trim().parse().ok()?, h.trim().parse().ok()?];
+    size.iter().all(|s: &f32| (100.0..=10_000.0).contains(s)).then_some(size)
+}
 
 /// The sample session the editor opens by default, built into the binary
 /// (like the model) so that an installed `fingerwalk` opens it anywhere.
@@ -91,7 +103,7 @@ fn launch_native(
         viewport: egui::ViewportBuilder::default()
             .with_title("fingerwalk")
             .with_app_id(files::APP_ID)
-            .with_inner_size([1400.0, 900.0])
+            .with_inner_size(window_size_from_env().unwrap_or([1400.0, 900.0]))
             .with_min_inner_size([800.0, 560.0])
             .with_drag_and_drop(true),
         ..Default::default()

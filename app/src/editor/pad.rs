@@ -33,8 +33,12 @@ const KEY_STEER_RAD_PER_SEC: f32 = 0.7;
 /// Seconds a steering key is held before it turns at the full rate: a tap
 /// nudges, a hold turns (a 2 s hold turns about 70 degrees).
 const KEY_STEER_RAMP_SECS: f32 = 0.6;
-/// Wheel steering: radians per point of scroll.
-const WHEEL_STEER_RAD_PER_PT: f32 = 0.004;
+/// Wheel steering: degrees a notch of the wheel turns (egui scrolls a
+/// notch as `line_scroll_speed` points), a few so that a spin of the wheel
+/// is a gentle curve, not a tight loop.
+pub const WHEEL_STEER_DEG_PER_NOTCH: f32 = 2.5;
+/// Room kept below the pad for its help text (points).
+pub const HELP_RESERVE_PT: f32 = 72.0;
 /// Finger ids of the mouse buttons (touch ids are offset past them).
 const MOUSE_FINGER: [u64; 2] = [1_000_000, 1_000_001];
 
@@ -111,6 +115,10 @@ pub struct PadView<'a> {
     pub waiting_for_touch: bool,
     /// The window has keyboard focus (the keys steer only then).
     pub has_focus: bool,
+    /// No modal dialog is open: the keys and the wheel are the pad's.
+    pub input_enabled: bool,
+    /// Show how to walk forward: a drawn finger sliding back.
+    pub walk_hint: bool,
     pub yaw_rad: f32,
     pub alternate_feet: bool,
     /// The contact selected on the timeline, drawn and draggable when not
@@ -144,6 +152,8 @@ pub struct PadPanel {
     key_held: Option<(f32, f32)>,
     /// Last frame's geometry (the smoke test replays touches onto it).
     pub geometry: Option<PadGeometry>,
+    /// Last frame showed how to walk forward.
+    pub hint_shown: bool,
 }
 
 impl PadPanel {
@@ -161,11 +171,13 @@ impl PadPanel {
 pub fn pad_ui(ui: &mut egui::Ui, pad: &mut PadPanel, view: &PadView<'_>) -> PadOutput {
     let mut out = PadOutput::default();
     let width = ui.available_width().max(120.0);
-    let height = (width * 1.25).min(ui.available_height().max(160.0));
+    // The help text below keeps its room (a short window shrinks the pad).
+    let height = (width * 1.25).min((ui.available_height() - HELP_RESERVE_PT).max(160.0));
     let (rect, response) =
         ui.allocate_exact_size(EVec2::new(width, height), Sense::click_and_drag());
     let geo = PadGeometry::new(rect);
     pad.geometry = Some(geo);
+    pad.hint_shown = view.walk_hint;
     let scale = view.pad_to_ground_scale.max(1e-6);
 
     let (events, pointer_pos, buttons, dt, scroll) = ui.input(|i| {
@@ -290,7 +302,7 @@ pub fn pad_ui(ui: &mut egui::Ui, pad: &mut PadPanel, view: &PadView<'_>) -> PadO
     }
 
     // Steering from keys (while recording) and the wheel over the pad.
-    if view.recording && !text_focus {
+    if view.recording && !text_focus && view.input_enabled {
         let (left, right) = ui.input(|i| {
             (
                 i.key_down(egui::Key::A) || i.key_down(egui::Key::ArrowLeft),
@@ -309,13 +321,20 @@ pub fn pad_ui(ui: &mut egui::Ui, pad: &mut PadPanel, view: &PadView<'_>) -> PadO
     } else {
         pad.key_held = None;
     }
-    if response.hovered() && scroll.y != 0.0 {
-        out.steer_rad += scroll.y * WHEEL_STEER_RAD_PER_PT;
+    if response.hovered() && view.input_enabled && scroll.y != 0.0 {
+        let pt_per_notch = ui.ctx().options(|o| o.input_options.line_scroll_speed);
+        out.steer_rad += wheel_turn(scroll.y, pt_per_notch);
     }
 
     update_trails(pad, view, scale);
     draw_pad(ui, pad, view, &geo, scale);
     out
+}
+
+/// The turn (radians) `scroll_pt` points of wheel scroll ask for, when a
+/// notch is `pt_per_notch` points: [`WHEEL_STEER_DEG_PER_NOTCH`] a notch.
+pub fn wheel_turn(scroll_pt: f32, pt_per_notch: f32) -> f32 {
+    scroll_pt / pt_per_notch.max(1.0) * WHEEL_STEER_DEG_PER_NOTCH.to_radians()
 }
 
 /// The turn (radians) a steering key held for `held_secs` adds over the
@@ -422,14 +441,23 @@ fn draw_pad(ui: &egui::Ui, pad: &PadPanel, view: &PadView<'_>, geo: &PadGeometry
     } else {
         None
     };
+    let labels = PadLabels::new(rect);
     if let Some((text, col)) = notice {
-        painter.text(
-            rect.center_top() + EVec2::new(0.0, 8.0),
-            egui::Align2::CENTER_TOP,
-            text,
+        // Below the REC mark, wrapped to the pad's width.
+        let galley = painter.layout(
+            text.to_owned(),
             egui::FontId::proportional(12.0),
             col,
+            labels.banner.width(),
         );
+        let at = egui::pos2(
+            labels.banner.center().x - 0.5 * galley.size().x,
+            labels.banner.min.y,
+        );
+        painter.galley(at, galley, col);
+    }
+    if view.walk_hint {
+        draw_walk_hint(&painter, geo);
     }
 
     // The selected contact's foot path (draggable).
@@ -469,18 +497,64 @@ fn draw_pad(ui: &egui::Ui, pad: &PadPanel, view: &PadView<'_>, geo: &PadGeometry
     }
     if view.recording {
         painter.circle_filled(
-            rect.min + EVec2::new(14.0, 14.0),
+            labels.rec.left_center() + EVec2::new(6.0, 0.0),
             6.0,
             Color32::from_rgb(230, 40, 40),
         );
         painter.text(
-            rect.min + EVec2::new(26.0, 14.0),
+            labels.rec.left_center() + EVec2::new(18.0, 0.0),
             egui::Align2::LEFT_CENTER,
             "REC",
             egui::FontId::proportional(13.0),
             Color32::from_rgb(230, 80, 80),
         );
     }
+}
+
+/// Where the pad's own labels go: the REC mark in the top-left corner and
+/// the banner (what the pad needs from the user) in a row below it, so
+/// that the two never overlap however narrow the pad is.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PadLabels {
+    pub rec: Rect,
+    pub banner: Rect,
+}
+
+impl PadLabels {
+    pub fn new(pad: Rect) -> Self {
+        let rec = Rect::from_min_size(pad.min + EVec2::new(8.0, 6.0), EVec2::new(52.0, 18.0));
+        let banner = Rect::from_min_max(
+            Pos2::new(pad.min.x + 8.0, rec.max.y + 2.0),
+            Pos2::new(pad.max.x - 8.0, rec.max.y + 34.0),
+        );
+        Self { rec, banner }
+    }
+}
+
+/// How to walk forward, drawn on the pad: a finger planted ahead of the
+/// root, an arrow sliding it back towards the body (as on a treadmill),
+/// and the words.
+fn draw_walk_hint(painter: &egui::Painter, geo: &PadGeometry) {
+    let col = Color32::from_rgb(120, 190, 255);
+    let from = geo.screen_from_pad(Vec2::new(0.012, 0.035));
+    let to = geo.screen_from_pad(Vec2::new(0.012, -0.02));
+    painter.circle_stroke(from, 11.0, Stroke::new(2.0, col));
+    painter.circle_filled(from, 4.0, col);
+    painter.arrow(from + EVec2::new(0.0, 14.0), to - from - EVec2::new(0.0, 14.0), Stroke::new(3.0, col));
+    let text_at = Pos2::new(geo.rect.center().x, geo.strip.min.y - 6.0);
+    let galley = painter.layout(
+        "slide the planted finger back to walk".to_owned(),
+        egui::FontId::proportional(13.0),
+        col,
+        geo.rect.width() - 16.0,
+    );
+    let at = Pos2::new(text_at.x - 0.5 * galley.size().x, text_at.y - galley.size().y);
+    painter.rect_filled(
+        Rect::from_min_size(at, galley.size()).expand(3.0),
+        3.0,
+        Color32::from_black_alpha(160),
+    );
+    painter.galley(at, galley, col);
 }
 
 #[cfg(test)]
@@ -504,6 +578,26 @@ mod tests {
         // After the ramp the rate is the limit.
         let rate = key_turn(5.0, 1.0);
         assert!((rate - KEY_STEER_RAD_PER_SEC).abs() < 1e-5);
+    }
+
+    #[test]
+    fn a_wheel_notch_steers_a_few_degrees() {
+        // egui's default: 40 points a notch.
+        let notch = wheel_turn(40.0, 40.0).to_degrees();
+        assert!((2.0..=4.0).contains(&notch), "{notch} degrees a notch");
+        // 36 notches, the spin that made tight loops, is a quarter turn.
+        let spin = wheel_turn(36.0 * 40.0, 40.0).to_degrees();
+        assert!((70.0..=110.0).contains(&spin), "{spin} degrees");
+    }
+
+    #[test]
+    fn rec_never_overlaps_the_banner() {
+        for w in [120.0, 180.0, 300.0, 520.0] {
+            let pad = Rect::from_min_size(Pos2::new(5.0, 40.0), EVec2::new(w, w * 1.25));
+            let l = PadLabels::new(pad);
+            assert!(!l.rec.intersects(l.banner), "{w}: {l:?}");
+            assert!(pad.contains_rect(l.rec) && pad.contains_rect(l.banner));
+        }
     }
 
     #[test]

@@ -8,7 +8,7 @@ use std::collections::VecDeque;
 use std::sync::Arc;
 
 use fingerwalk_core::session::recorder::{PadEvent, PointerPhase, Recorder, RecorderConfig};
-use fingerwalk_core::session::{Foot, Session};
+use fingerwalk_core::session::{Contact, Foot, Session};
 use fingerwalk_core::{Motion, Quat, Vec3};
 use fingerwalk_exporters::render::{Footprint, Scene};
 
@@ -206,6 +206,9 @@ impl EditorApp {
         }
         let now = ctx.input(|i| i.time);
         let t = rec.take_time(now);
+        // The timeline followed the recording: the take is fitted again,
+        // whether anything was recorded or not.
+        self.rt.timeline.fit_pending = true;
         let n = self.rt.live_step_ms.len();
         if n > 0 {
             let mean = self.rt.live_step_ms.iter().sum::<f32>() / n as f32;
@@ -237,10 +240,13 @@ impl EditorApp {
                 let contacts =
                     session.contacts(Foot::Left).len() + session.contacts(Foot::Right).len();
                 let style = session.style().unwrap_or("no style").to_owned();
-                self.rt.doc.replace_session(session);
+                let label = format!("record take-{}", self.rt.takes_recorded);
+                self.rt.doc.replace_session(session, &label);
                 // A new take is a new document: Save asks where, and never
                 // writes over the file the previous take came from.
                 self.rt.doc.path = None;
+                // The previous take's motion is not this one's.
+                self.rt.take = None;
                 self.after_new_take();
                 self.rt.set_status(
                     now,
@@ -331,6 +337,56 @@ impl EditorApp {
     }
 }
 
+/// A planted finger that slides back less than this (ground metres) moves
+/// the body forward by next to nothing: a step on the spot.
+pub const MIN_SLIDE_M: f32 = 0.08;
+/// Steps on the spot in a row after which the pad shows how to walk.
+pub const STALLED_STEPS: usize = 3;
+
+/// How far a contact's finger slid back (towards the body) while planted,
+/// in ground metres: what moves the body forward.
+pub fn slid_back(c: &Contact) -> f32 {
+    match (c.samples.first(), c.samples.last()) {
+        (Some(a), Some(b)) => a.pad_position.y - b.pad_position.y,
+        _ => 0.0,
+    }
+}
+
+/// Whether the last [`STALLED_STEPS`] steps (of both feet, in the order
+/// they landed) each slid back less than [`MIN_SLIDE_M`]: the user taps
+/// the feet along the pad, as across a table, and marches on the spot.
+pub fn marching_in_place(left: &[Contact], right: &[Contact]) -> bool {
+    let mut steps: Vec<&Contact> = left.iter().chain(right).collect();
+    if steps.len() < STALLED_STEPS {
+        return false;
+    }
+    steps.sort_by(|a, b| a.start_secs.total_cmp(&b.start_secs));
+    steps[steps.len() - STALLED_STEPS..]
+        .iter()
+        .all(|c| slid_back(c) < MIN_SLIDE_M)
+}
+
+impl EditorApp {
+    /// Whether the pad shows how to walk forward: until the user has once
+    /// slid a planted finger back (the first start), and whenever the last
+    /// steps landed without moving the body forward.
+    pub(super) fn update_walk_hint(&mut self) {
+        let recorder = match &self.rt.recording {
+            Some(r) => r.recorder.as_ref(),
+            None => self.rt.practice.as_ref(),
+        };
+        let (stalled, walked) = recorder.map_or((false, false), |r| {
+            let (l, rr) = (r.closed_contacts(Foot::Left), r.closed_contacts(Foot::Right));
+            let walked = l.iter().chain(rr).any(|c| slid_back(c) >= MIN_SLIDE_M);
+            (marching_in_place(l, rr), walked)
+        });
+        if walked {
+            self.walk_learned = true;
+        }
+        self.rt.walk_hint = stalled || !self.walk_learned;
+    }
+}
+
 /// A take with no contact and no turn: Record then Stop without walking.
 fn is_empty_take(session: &Session) -> bool {
     Foot::BOTH.iter().all(|&f| session.contacts(f).is_empty())
@@ -411,6 +467,37 @@ mod tests {
         assert_eq!(next_take_number(9, &s), 10);
         s.metadata_mut().name = "my walk".into();
         assert_eq!(next_take_number(3, &s), 4);
+    }
+
+    #[test]
+    fn taps_along_the_pad_march_in_place_and_slides_walk() {
+        let step = |id: u64, t: f32, from_y: f32, to_y: f32| Contact {
+            id: fingerwalk_core::session::ContactId(id),
+            start_secs: t,
+            end_secs: t + 0.3,
+            samples: vec![
+                fingerwalk_core::session::PadSample {
+                    time_secs: t,
+                    pad_position: glam::Vec2::new(0.0, from_y),
+                },
+                fingerwalk_core::session::PadSample {
+                    time_secs: t + 0.3,
+                    pad_position: glam::Vec2::new(0.0, to_y),
+                },
+            ],
+        };
+        // Taps further up the pad each time: no slide.
+        let left = [step(1, 0.0, -0.2, -0.2), step(3, 1.0, 0.2, 0.2)];
+        let right = [step(2, 0.5, 0.0, 0.0)];
+        assert!(marching_in_place(&left, &right));
+        assert!(!marching_in_place(&left[..1], &right), "two steps are not yet");
+        // A planted finger sliding back 0.4 m (4 cm on the pad) walks.
+        let right = [step(2, 0.5, 0.2, -0.2)];
+        assert!(!marching_in_place(&left, &right));
+        let more = [step(4, 1.5, 0.0, 0.0)];
+        let left2 = [left[0].clone(), left[1].clone()];
+        let all_right = [right[0].clone(), more[0].clone()];
+        assert!(!marching_in_place(&left2, &all_right), "the slide is among the last three");
     }
 
     #[test]

@@ -16,6 +16,8 @@ use fingerwalk_core::session::pauses::LivePauses;
 use fingerwalk_core::synth::{Model, Stream, SynthCache, SynthError, SynthRequest};
 use fingerwalk_core::{Motion, Quat, Skeleton, Vec3};
 
+pub use super::document::SynthKey;
+
 /// What the UI needs to know about the loaded model.
 #[derive(Clone, Debug)]
 pub struct ModelInfo {
@@ -28,8 +30,8 @@ pub struct ModelInfo {
 /// A synthesized take.
 #[derive(Clone, Debug)]
 pub struct TakeMotion {
-    /// The document revision it was made from.
-    pub revision: u64,
+    /// The document content it was made from.
+    pub key: SynthKey,
     pub raw: Arc<Motion>,
     pub cleaned: Arc<Motion>,
     /// Input contact flags per foot and frame (for footprints).
@@ -52,20 +54,20 @@ pub enum Reply {
     Ready(ModelInfo),
     LoadFailed(String),
     Progress {
-        revision: u64,
+        key: SynthKey,
         done: usize,
         total: usize,
     },
     /// An early look at an edit's re-synthesis: exact up to
     /// `exact_until`, the previous take moved onto the new path after it
-    /// (see `SynthCache`); a `Done` for the same revision follows.
+    /// (see `SynthCache`); a `Done` for the same key follows.
     Preview {
-        revision: u64,
+        key: SynthKey,
         take: TakeMotion,
         exact_until: usize,
     },
     Done {
-        revision: u64,
+        key: SynthKey,
         result: Result<TakeMotion, String>,
     },
     Live(LiveFrame),
@@ -74,7 +76,9 @@ pub enum Reply {
 
 enum Job {
     Whole {
-        revision: u64,
+        /// Which request (the latest one wins).
+        request: u64,
+        key: SynthKey,
         session: Box<Session>,
     },
     LiveStart {
@@ -100,6 +104,7 @@ pub enum ModelSource {
 pub struct SynthWorker {
     tx: Sender<Job>,
     rx: Receiver<Reply>,
+    /// The latest request: older ones still running give up.
     latest: Arc<AtomicU64>,
 }
 
@@ -151,11 +156,13 @@ impl SynthWorker {
         Self { tx, rx, latest }
     }
 
-    /// Asks for the whole take; an older request still running is dropped.
-    pub fn synthesize(&self, revision: u64, session: Session) {
-        self.latest.store(revision, Ordering::SeqCst);
+    /// Asks for the whole take of `session`, the content `key` names; an
+    /// older request still running is dropped.
+    pub fn synthesize(&self, key: SynthKey, session: Session) {
+        let request = self.latest.fetch_add(1, Ordering::SeqCst) + 1;
         let _ = self.tx.send(Job::Whole {
-            revision,
+            request,
+            key,
             session: Box::new(session),
         });
     }
@@ -191,14 +198,21 @@ fn worker_loop(model: Model, jobs: &Receiver<Job>, latest: &AtomicU64, send: &dy
             },
         };
         match job {
-            Job::Whole { revision, session } => {
-                if latest.load(Ordering::SeqCst) != revision {
+            Job::Whole {
+                request,
+                key,
+                session,
+            } => {
+                if latest.load(Ordering::SeqCst) != request {
                     continue;
                 }
-                if let Some(result) =
-                    whole_take(&model, &mut cache, &session, revision, latest, send)
-                {
-                    send(Reply::Done { revision, result });
+                let job = WholeJob {
+                    request,
+                    key,
+                    latest,
+                };
+                if let Some(result) = whole_take(&model, &mut cache, &session, &job, send) {
+                    send(Reply::Done { key, result });
                 }
             }
             Job::LiveStart { style, yaw } => {
@@ -272,6 +286,19 @@ fn live(
     }
 }
 
+/// One request for a whole take.
+struct WholeJob<'a> {
+    request: u64,
+    key: SynthKey,
+    latest: &'a AtomicU64,
+}
+
+impl WholeJob<'_> {
+    fn superseded(&self) -> bool {
+        self.latest.load(Ordering::SeqCst) != self.request
+    }
+}
+
 /// The whole take through the synthesis cache (what the last take made is
 /// reused up to the first step the edit changed), reporting progress and
 /// giving up (None) when a newer request superseded this one.
@@ -279,36 +306,32 @@ fn whole_take(
     model: &Model,
     cache: &mut SynthCache,
     session: &Session,
-    revision: u64,
-    latest: &AtomicU64,
+    job: &WholeJob<'_>,
     send: &dyn Fn(Reply),
 ) -> Option<Result<TakeMotion, String>> {
     let start = Instant::now();
+    let key = job.key;
     let progress = |done: usize, total: usize| {
         if done.is_multiple_of(32) {
-            if latest.load(Ordering::SeqCst) != revision {
+            if job.superseded() {
                 return false;
             }
-            send(Reply::Progress {
-                revision,
-                done,
-                total,
-            });
+            send(Reply::Progress { key, done, total });
         }
         true
     };
     let take = |r: fingerwalk_core::synth::Synthesis| TakeMotion {
-        revision,
+        key,
         contacts: r.contacts(),
         raw: Arc::new(r.raw),
         cleaned: Arc::new(r.cleaned),
         elapsed: start.elapsed(),
     };
     let preview = |r: fingerwalk_core::synth::Synthesis| {
-        if latest.load(Ordering::SeqCst) == revision {
+        if !job.superseded() {
             let exact_until = r.exact_until.unwrap_or(0);
             send(Reply::Preview {
-                revision,
+                key,
                 take: take(r),
                 exact_until,
             });

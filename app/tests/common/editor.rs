@@ -111,22 +111,86 @@ pub fn synthesized(session: Session) -> Harness<'static, EditorApp> {
     h
 }
 
-/// Exports through the dialog to `out` with the current settings: opens it,
-/// presses Export and waits for the outcome.
+/// Exports through the dialog to `out` with the current settings: opens it
+/// (Ctrl+E), presses Export, waits for the outcome and closes it.
 pub fn export_through_dialog(
     h: &mut Harness<'_, EditorApp>,
     out: &std::path::Path,
 ) -> Option<Result<String, String>> {
     use egui_kittest::kittest::Queryable as _;
-    h.state_mut().export_settings.path = out.to_string_lossy().into_owned();
-    h.get_by_label("Export...").click();
+    // Ctrl+E (a window such as the phone pad's may cover the toolbar).
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::E);
     h.step();
+    h.step();
+    // Opening the dialog puts the output beside the take's file: the test's
+    // own output replaces it.
+    h.state_mut().export_settings.path = out.to_string_lossy().into_owned();
+    step_until(h, "the take on screen to be synthesized", |a| {
+        a.export_source().is_some()
+    });
     h.step();
     h.get_by_role_and_label(egui::accesskit::Role::Button, "Export")
         .click();
     h.step();
-    step_until(h, "the export", |a| a.rt.export.result.is_some());
-    h.state().rt.export.result.clone()
+    step_until(h, "the export", |a| {
+        a.rt.export.result.is_some() && !a.rt.export.is_running()
+    });
+    let result = h.state().rt.export.result.clone();
+    // The dialog owns the keyboard: close it, as the user would.
+    h.get_by_role_and_label(egui::accesskit::Role::Button, "Close")
+        .click();
+    h.step();
+    h.step();
+    result
+}
+
+/// The bytes `fingerwalk synth SESSION -o OUT.glb` writes: the library's
+/// synthesis (the built-in model) and export of `session`, which is what
+/// that command calls.
+pub fn synth_glb(session: &Session) -> Vec<u8> {
+    use fingerwalk_core::synth::{Model, SynthRequest, synthesize};
+    use fingerwalk_exporters::export::{ExportOptions, Format, Take, write_motion};
+    static MODEL: std::sync::OnceLock<Model> = std::sync::OnceLock::new();
+    let model = MODEL.get_or_init(|| Model::builtin().expect("the built-in model"));
+    let r = synthesize(model, &SynthRequest::new(session)).expect("synthesis");
+    let dir = scratch(&format!("synth-glb-{:?}", std::thread::current().id()).replace(['(', ')'], ""));
+    let out = dir.join("synth.glb");
+    let options = ExportOptions {
+        format: Format::Glb,
+        ..Default::default()
+    };
+    write_motion(&Take::synthesized(&r.raw, &r.cleaned, None), &out, &options)
+        .expect("write the .glb");
+    let bytes = std::fs::read(&out).expect("read the .glb");
+    let _ = std::fs::remove_dir_all(&dir);
+    bytes
+}
+
+/// Exports through the dialog (as a .glb) and checks that the file is, byte
+/// for byte, what `fingerwalk synth` writes for the session on screen.
+pub fn assert_exports_the_session_on_screen(h: &mut Harness<'_, EditorApp>, what: &str) {
+    let dir = scratch(&format!("on-screen-{}", what.replace(' ', "-")));
+    let out = dir.join("take.glb");
+    let result = export_through_dialog(h, &out);
+    assert!(matches!(&result, Some(Ok(_))), "{what}: {result:?}");
+    let exported = std::fs::read(&out).expect("the exported .glb");
+    let session = h.state().session().clone();
+    let expected = synth_glb(&session);
+    let frames = fingerwalk_exporters::gltf_reader::read_file(&out)
+        .expect("the .glb loads")
+        .frame_count();
+    assert_eq!(
+        frames,
+        session.frame_count(),
+        "{what}: the export has the session's frames"
+    );
+    assert!(
+        exported == expected,
+        "{what}: the export ({} bytes) is not what fingerwalk synth writes for the session on screen ({} bytes)",
+        exported.len(),
+        expected.len()
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// The loop preview the editor shows now.

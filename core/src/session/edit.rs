@@ -10,8 +10,8 @@
 use glam::Vec2;
 
 use super::model::{
-    Contact, ContactId, Foot, PadSample, Session, check_contact, check_key, check_no_overlap,
-    check_style, check_time,
+    Contact, ContactId, Foot, PadSample, Session, TakeSettings, check_contact, check_key,
+    check_loop_region, check_no_overlap, check_style, check_time,
 };
 use super::steering::{Interpolation, SteeringCurve, SteeringKey};
 
@@ -83,6 +83,11 @@ pub enum Edit {
     },
     SetStyle {
         style: Option<String>,
+    },
+    /// The take's loop region and root-motion choice (not read by
+    /// synthesis: [`Editor::content_revision`] does not change).
+    SetTakeSettings {
+        settings: TakeSettings,
     },
     /// Replace the whole session (a new recording, a session made from a
     /// BVH, an import), as one undo step of its own: an open group is
@@ -166,6 +171,38 @@ pub enum EditRefused {
          (e.g. \"normal\")"
     )]
     BadStyle(String),
+    /// A loop region that is empty, past the take's last frame or of no
+    /// stride.
+    #[error(
+        "the loop region (frames {start_frame} to {end_frame}, {strides} strides) is not in \
+         the take of {frames} frames"
+    )]
+    BadLoopRegion {
+        start_frame: usize,
+        end_frame: usize,
+        strides: usize,
+        frames: usize,
+    },
+}
+
+impl Edit {
+    /// What the edit does, in a few words, for "Undo move a contact".
+    pub fn label(&self) -> &'static str {
+        match self {
+            Edit::AddContact { .. } => "add a contact",
+            Edit::DeleteContact { .. } => "delete a contact",
+            Edit::MoveContact { .. } => "move a contact",
+            Edit::ResizeContact { .. } => "resize a contact",
+            Edit::MoveFootPosition { .. } => "move a footprint",
+            Edit::AddSteeringKey { .. } => "add a steering key",
+            Edit::MoveSteeringKey { .. } => "move a steering key",
+            Edit::DeleteSteeringKey { .. } => "delete a steering key",
+            Edit::SetKeyInterpolation { .. } => "change a key's interpolation",
+            Edit::SetStyle { .. } => "change the style",
+            Edit::SetTakeSettings { .. } => "change the loop settings",
+            Edit::ReplaceSession { .. } => "replace the take",
+        }
+    }
 }
 
 /// The recorded effect of one edit: the before and after state of what it
@@ -190,15 +227,26 @@ enum Change {
         before: Box<Session>,
         after: Box<Session>,
     },
+    TakeSettings {
+        before: TakeSettings,
+        after: TakeSettings,
+    },
 }
 
 impl Change {
+    /// Whether the change is to what synthesis reads (everything but the
+    /// take's settings).
+    fn changes_content(&self) -> bool {
+        !matches!(self, Change::TakeSettings { .. })
+    }
+
     fn is_noop(&self) -> bool {
         match self {
             Change::Contact { before, after, .. } => before == after,
             Change::Steering { before, after } => before == after,
             Change::Style { before, after } => before == after,
             Change::Session { before, after } => before == after,
+            Change::TakeSettings { before, after } => before == after,
         }
     }
 
@@ -229,18 +277,28 @@ impl Change {
                 a0.clone_from(a1);
                 true
             }
+            (Change::TakeSettings { after: a0, .. }, Change::TakeSettings { after: a1, .. }) => {
+                *a0 = *a1;
+                true
+            }
             _ => false,
         }
     }
 }
 
-/// One undo step: the changes of one edit, or of one group of edits.
+/// One undo step: the changes of one edit, or of one group of edits, and
+/// what it did (the first edit's label, or one the app gave it).
 #[derive(Clone, Debug, Default)]
 struct Step {
     changes: Vec<Change>,
+    label: String,
 }
 
 impl Step {
+    fn changes_content(&self) -> bool {
+        self.changes.iter().any(Change::changes_content)
+    }
+
     fn push(&mut self, change: Change) {
         if let Some(last) = self.changes.last_mut()
             && last.merge(&change)
@@ -268,6 +326,7 @@ pub struct Editor {
     group: Option<Step>,
     group_depth: u32,
     revision: u64,
+    content_revision: u64,
 }
 
 impl Editor {
@@ -279,6 +338,7 @@ impl Editor {
             group: None,
             group_depth: 0,
             revision: 0,
+            content_revision: 0,
         }
     }
 
@@ -296,10 +356,40 @@ impl Editor {
         self.revision
     }
 
+    /// Increases on every change of what synthesis reads: like
+    /// [`Editor::revision`], but not for the take's settings (its loop
+    /// region, in place or root motion), so that choosing a loop does not
+    /// re-synthesize.
+    pub fn content_revision(&self) -> u64 {
+        self.content_revision
+    }
+
+    /// What Undo would undo ("move a contact"), if anything.
+    pub fn undo_label(&self) -> Option<&str> {
+        match &self.group {
+            Some(step) if !step.changes.is_empty() => Some(&step.label),
+            _ => self.undo.last().map(|s| s.label.as_str()),
+        }
+    }
+
+    /// What Redo would redo, if anything.
+    pub fn redo_label(&self) -> Option<&str> {
+        self.redo.last().map(|s| s.label.as_str())
+    }
+
+    /// Names the last undo step (e.g. "record take-3" for the replacement
+    /// a recording made), instead of its edit's own label.
+    pub fn set_last_label(&mut self, label: impl Into<String>) {
+        if let Some(step) = self.group.as_mut().or(self.undo.last_mut()) {
+            step.label = label.into();
+        }
+    }
+
     /// Applies `edit`, or refuses it with the reason and leaves the session
     /// as it was. An edit that changes nothing records no undo step. A new
     /// change clears the redo list.
     pub fn apply(&mut self, edit: Edit) -> Result<(), EditRefused> {
+        let label = edit.label();
         let change = plan(&self.session, edit)?;
         if change.is_noop() {
             return Ok(());
@@ -309,11 +399,22 @@ impl Editor {
         }
         perform(&mut self.session, &change, Direction::Forward);
         self.revision += 1;
+        if change.changes_content() {
+            self.content_revision += 1;
+        }
         self.redo.clear();
         match &mut self.group {
-            Some(step) => step.push(change),
+            Some(step) => {
+                if step.changes.is_empty() {
+                    step.label = label.to_owned();
+                }
+                step.push(change);
+            }
             None => {
-                let mut step = Step::default();
+                let mut step = Step {
+                    label: label.to_owned(),
+                    ..Step::default()
+                };
                 step.push(change);
                 self.undo.push(step);
             }
@@ -372,6 +473,9 @@ impl Editor {
             perform(&mut self.session, change, Direction::Backward);
         }
         self.revision += 1;
+        if step.changes_content() {
+            self.content_revision += 1;
+        }
         self.redo.push(step);
         true
     }
@@ -386,6 +490,9 @@ impl Editor {
             perform(&mut self.session, change, Direction::Forward);
         }
         self.revision += 1;
+        if step.changes_content() {
+            self.content_revision += 1;
+        }
         self.undo.push(step);
         true
     }
@@ -434,6 +541,10 @@ fn perform(session: &mut Session, change: &Change, dir: Direction) {
         Change::Session { before, after } => {
             let (_, to) = pick(dir, before, after);
             session.clone_from(to);
+        }
+        Change::TakeSettings { before, after } => {
+            let (_, to) = pick(dir, before, after);
+            session.take = *to;
         }
     }
 }
@@ -580,6 +691,15 @@ fn plan(session: &Session, edit: Edit) -> Result<Change, EditRefused> {
             Ok(Change::Style {
                 before: session.style.clone(),
                 after: style,
+            })
+        }
+        Edit::SetTakeSettings { settings } => {
+            if let Some(r) = &settings.loop_region {
+                check_loop_region(r, session.frame_count())?;
+            }
+            Ok(Change::TakeSettings {
+                before: session.take,
+                after: settings,
             })
         }
         Edit::ReplaceSession { session: after } => Ok(Change::Session {

@@ -6,26 +6,51 @@
 //! typed fields (serde names the field and the line); then
 //! [`Session::validate`] for everything a type cannot say (ranges, order,
 //! overlaps), naming the field path.
+//!
+//! Version 2 added the take's own settings (`take`: its loop region, in
+//! place or root motion); version 1 files are still read, with the
+//! default settings.
 
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::model::{Contacts, Metadata, Session, SessionParts, TouchEvent};
+use super::model::{Contacts, Metadata, Session, SessionParts, TakeSettings, TouchEvent};
 use super::steering::SteeringKey;
 use crate::{Error, Result};
 
 /// The value of the top-level `"format"` field.
 pub const FORMAT: &str = "fingerwalk-session";
-/// The file version this build writes and reads.
-pub const VERSION: u64 = 1;
+/// The file version this build writes; it reads this one and every older
+/// one ([`OLDEST_VERSION`] on).
+pub const VERSION: u64 = 2;
+/// The oldest file version this build reads.
+pub const OLDEST_VERSION: u64 = 1;
 /// The conventional file name ending.
 pub const FILE_EXTENSION: &str = ".fwalk.json";
 
-/// Version 1 of the file, field for field. Field order here is the order
+/// Version 2 of the file, field for field. Field order here is the order
 /// in the file; every map is a BTreeMap, so output is byte-identical for
 /// equal sessions.
 #[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileV2 {
+    format: String,
+    version: u64,
+    fps: f32,
+    duration_secs: f32,
+    pad_to_ground_scale: f32,
+    style: Option<String>,
+    metadata: Metadata,
+    /// The take's settings (new in version 2).
+    take: TakeSettings,
+    contacts: Contacts,
+    steering: Vec<SteeringKey>,
+    touch_log: Option<Vec<TouchEvent>>,
+}
+
+/// Version 1: version 2 without the take's settings.
+#[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct FileV1 {
     format: String,
@@ -90,14 +115,14 @@ impl Session {
                 )));
             }
         }
-        match header.version {
+        let version = match header.version {
             None => {
-                return Err(format_error(
-                    "no \"version\" field (this build reads version 1)".into(),
-                ));
+                return Err(format_error(format!(
+                    "no \"version\" field (this build reads versions {OLDEST_VERSION} to {VERSION})"
+                )));
             }
             Some(v) => match v.as_u64() {
-                Some(VERSION) => {}
+                Some(n @ OLDEST_VERSION..=VERSION) => n,
                 Some(found) => {
                     return Err(Error::SessionVersion {
                         path: path.to_path_buf(),
@@ -108,12 +133,29 @@ impl Session {
                 None => {
                     return Err(format_error(format!(
                         "\"version\" is {v}, expected a whole number (this build reads \
-                         version {VERSION})"
+                         versions {OLDEST_VERSION} to {VERSION})"
                     )));
                 }
             },
-        }
-        let file: FileV1 = serde_json::from_str(text).map_err(|e| parse_error(path, &e))?;
+        };
+        let file: FileV2 = if version == 1 {
+            let v1: FileV1 = serde_json::from_str(text).map_err(|e| parse_error(path, &e))?;
+            FileV2 {
+                format: v1.format,
+                version: v1.version,
+                fps: v1.fps,
+                duration_secs: v1.duration_secs,
+                pad_to_ground_scale: v1.pad_to_ground_scale,
+                style: v1.style,
+                metadata: v1.metadata,
+                take: TakeSettings::default(),
+                contacts: v1.contacts,
+                steering: v1.steering,
+                touch_log: v1.touch_log,
+            }
+        } else {
+            serde_json::from_str(text).map_err(|e| parse_error(path, &e))?
+        };
         Session::from_parts(SessionParts {
             fps: file.fps,
             duration_secs: file.duration_secs,
@@ -123,6 +165,7 @@ impl Session {
             contacts: file.contacts,
             steering: file.steering,
             touch_log: file.touch_log,
+            take: file.take,
         })
         .map_err(|e| Error::SessionInvalid {
             path: path.to_path_buf(),
@@ -134,7 +177,7 @@ impl Session {
     /// The file contents: pretty JSON with a trailing newline. Equal
     /// sessions give identical bytes.
     pub fn to_json_string(&self) -> String {
-        let file = FileV1 {
+        let file = FileV2 {
             format: FORMAT.to_owned(),
             version: VERSION,
             fps: self.fps,
@@ -142,6 +185,7 @@ impl Session {
             pad_to_ground_scale: self.pad_to_ground_scale,
             style: self.style.clone(),
             metadata: self.metadata.clone(),
+            take: self.take,
             contacts: self.contacts.clone(),
             steering: self.steering.keys().to_vec(),
             touch_log: self.touch_log.clone(),

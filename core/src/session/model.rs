@@ -287,6 +287,36 @@ pub struct Metadata {
     pub extra: BTreeMap<String, String>,
 }
 
+/// The loop region the user chose on the editor's timeline: frames of the
+/// take (at its fps) from a contact onset of `foot` to a later onset of the
+/// same foot, `strides` strides apart (as `cycle::Window`, which the
+/// session does not depend on). Kept in the file so that saving, opening
+/// and recovering a take keep the user's loop instead of suggesting one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoopRegion {
+    pub start_frame: usize,
+    /// The frame where the next repeat begins (exclusive end of the loop).
+    pub end_frame: usize,
+    pub foot: Foot,
+    pub strides: usize,
+}
+
+/// The take's own settings, which synthesis does not read but the editor
+/// shows and exports with (file version 2): its loop region and whether it
+/// is exported in place. The default is what `fingerwalk synth` writes:
+/// the whole take with its root motion, and the loop the editor suggests.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TakeSettings {
+    /// The loop region chosen by the user; None: the editor suggests the
+    /// best loop of each synthesis.
+    pub loop_region: Option<LoopRegion>,
+    /// Exported (and the loop previewed) in place: the horizontal root
+    /// motion removed. False: with root motion.
+    pub in_place: bool,
+}
+
 /// The plain, unvalidated contents of a session: build one, then turn it
 /// into a [`Session`] with [`Session::from_parts`], which validates it.
 #[derive(Clone, Debug, PartialEq)]
@@ -299,6 +329,7 @@ pub struct SessionParts {
     pub contacts: Contacts,
     pub steering: Vec<SteeringKey>,
     pub touch_log: Option<Vec<TouchEvent>>,
+    pub take: TakeSettings,
 }
 
 impl SessionParts {
@@ -313,6 +344,7 @@ impl SessionParts {
             contacts: Contacts::default(),
             steering: Vec::new(),
             touch_log: None,
+            take: TakeSettings::default(),
         }
     }
 }
@@ -352,6 +384,7 @@ pub struct Session {
     pub(crate) contacts: Contacts,
     pub(crate) steering: SteeringCurve,
     pub(crate) touch_log: Option<Vec<TouchEvent>>,
+    pub(crate) take: TakeSettings,
 }
 
 impl Session {
@@ -374,6 +407,7 @@ impl Session {
             contacts: parts.contacts,
             steering: SteeringCurve::from_keys_unchecked(parts.steering),
             touch_log: parts.touch_log,
+            take: parts.take,
         };
         session.validate()?;
         Ok(session)
@@ -389,6 +423,7 @@ impl Session {
             contacts: self.contacts,
             steering: self.steering.into_keys(),
             touch_log: self.touch_log,
+            take: self.take,
         }
     }
 
@@ -458,6 +493,12 @@ impl Session {
 
     pub fn touch_log(&self) -> Option<&[TouchEvent]> {
         self.touch_log.as_deref()
+    }
+
+    /// The take's loop region and root-motion choice (changed with
+    /// [`super::Edit::SetTakeSettings`]).
+    pub fn take_settings(&self) -> &TakeSettings {
+        &self.take
     }
 
     /// Number of frames: frame `i` is at `i / fps`, the last one at (or just
@@ -578,6 +619,10 @@ impl Session {
                 ));
             }
         }
+        if let Some(r) = &self.take.loop_region {
+            check_loop_region(r, self.frame_count())
+                .map_err(|e| Invalid::new("take.loop_region", e.to_string()))?;
+        }
         if let Some(log) = &self.touch_log {
             let mut prev_t = 0.0;
             for (i, e) in log.iter().enumerate() {
@@ -600,6 +645,20 @@ impl Session {
         }
         Ok(())
     }
+}
+
+/// A loop region must be at least one frame long, end on a frame of the
+/// take (a take of `frames` frames) and span at least one stride.
+pub(crate) fn check_loop_region(r: &LoopRegion, frames: usize) -> Result<(), EditRefused> {
+    if r.start_frame >= r.end_frame || r.end_frame >= frames || r.strides == 0 {
+        return Err(EditRefused::BadLoopRegion {
+            start_frame: r.start_frame,
+            end_frame: r.end_frame,
+            strides: r.strides,
+            frames,
+        });
+    }
+    Ok(())
 }
 
 /// A time must be finite and inside the take `[0, duration_secs]`.

@@ -354,6 +354,7 @@ impl Recorder {
             contacts: Contacts { left, right },
             steering: keys,
             touch_log: Some(self.touch_log),
+            take: Default::default(),
         };
         Session::from_parts(parts)
     }

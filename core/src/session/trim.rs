@@ -2,7 +2,8 @@
 //! Everything is moved so that the new start is time 0; contacts that
 //! cross a cut end there (their foot path sampled at the cut), the
 //! steering curve keeps its shape (a key is added at a cut that falls
-//! between keys), and the touch log keeps the events inside.
+//! between keys), the touch log keeps the events inside, and the loop
+//! region moves with its frames (dropped when a cut runs through it).
 
 use super::{Contact, Contacts, Invalid, PadSample, Session, SteeringKey, facing_at_keys};
 
@@ -44,7 +45,19 @@ pub fn trimmed(session: &Session, start_secs: f32, end_secs: f32) -> Result<Sess
         }
     }
     parts.duration_secs = b - a;
-    Session::from_parts(parts)
+    // The loop region moves with the frames; one the cut runs through is
+    // dropped (the editor suggests one again).
+    let first = (a * fps).round() as usize;
+    let region = parts.take.loop_region.take().and_then(|r| {
+        Some(super::LoopRegion {
+            start_frame: r.start_frame.checked_sub(first)?,
+            end_frame: r.end_frame - first,
+            ..r
+        })
+    });
+    let mut trimmed = Session::from_parts(parts)?;
+    trimmed.take.loop_region = region.filter(|r| r.end_frame < trimmed.frame_count());
+    Ok(trimmed)
 }
 
 /// A contact cut to `a..b` and moved by `-a`; its foot path sampled at a
@@ -158,6 +171,26 @@ mod tests {
             let d = (t.facing_at(u) - s.facing_at(u + a)).abs();
             assert!(d < 0.02, "facing off by {d} rad at {u} s");
         }
+    }
+
+    #[test]
+    fn the_loop_region_moves_with_a_trim_or_goes() {
+        let mut s = generate(&GeneratorParams::walk());
+        let region = crate::session::LoopRegion {
+            start_frame: 40,
+            end_frame: 70,
+            foot: Foot::Left,
+            strides: 1,
+        };
+        s.take.loop_region = Some(region);
+        let t = trimmed(&s, 1.0, 3.0).expect("trim");
+        let moved = t.take_settings().loop_region.expect("kept");
+        assert_eq!((moved.start_frame, moved.end_frame), (10, 40));
+        // A cut through the region drops it.
+        let t = trimmed(&s, 1.5, 3.0).expect("trim");
+        assert_eq!(t.take_settings().loop_region, None);
+        let t = trimmed(&s, 0.0, 2.0).expect("trim");
+        assert_eq!(t.take_settings().loop_region, None);
     }
 
     #[test]

@@ -43,6 +43,9 @@ pub fn menu_ui(ui: &mut egui::Ui, app: &EditorApp, cmds: &mut Vec<Command>) {
         if item(ui, true, "Save as...", Some(&keys::SAVE_AS)) {
             cmds.push(Command::Show(Dialog::SaveAs));
         }
+        if item(ui, rt.doc.path.is_some(), "Revert to saved", None) {
+            cmds.push(Command::Revert);
+        }
         ui.separator();
         if item(ui, true, "Export...", Some(&keys::EXPORT)) {
             cmds.push(Command::Show(Dialog::Export));
@@ -72,10 +75,19 @@ pub fn menu_ui(ui: &mut egui::Ui, app: &EditorApp, cmds: &mut Vec<Command>) {
         }
     });
     ui.menu_button("Edit", |ui| {
-        if item(ui, rt.doc.can_undo(), "Undo", Some(&keys::UNDO)) {
+        // Desktop menus say what Undo and Redo would do.
+        let undo = rt
+            .doc
+            .undo_label()
+            .map_or_else(|| "Undo".to_owned(), |l| format!("Undo {l}"));
+        if item(ui, rt.doc.can_undo(), &undo, Some(&keys::UNDO)) {
             cmds.push(Command::Undo);
         }
-        if item(ui, rt.doc.can_redo(), "Redo", Some(&keys::REDO)) {
+        let redo = rt
+            .doc
+            .redo_label()
+            .map_or_else(|| "Redo".to_owned(), |l| format!("Redo {l}"));
+        if item(ui, rt.doc.can_redo(), &redo, Some(&keys::REDO)) {
             cmds.push(Command::Redo);
         }
         if item(

@@ -14,6 +14,7 @@ pub fn pad_panel_ui(ui: &mut egui::Ui, app: &mut EditorApp, now: f64, cmds: &mut
     {
         cmds.push(Command::Set(Toggle::AlternateFeet, alternate));
     }
+    let modal = app.modal_open();
     let rt = &mut app.rt;
     let session = rt.doc.session();
     let (feet, yaw) = match (&rt.recording, &rt.practice) {
@@ -38,6 +39,8 @@ pub fn pad_panel_ui(ui: &mut egui::Ui, app: &mut EditorApp, now: f64, cmds: &mut
         selected,
         now,
         has_focus: ui.ctx().input(|i| i.focused),
+        input_enabled: !modal,
+        walk_hint: rt.walk_hint,
     };
     let out = pad_ui(ui, &mut rt.pad, &view);
     cmds.extend(out.commands);
@@ -54,6 +57,7 @@ pub fn pad_panel_ui(ui: &mut egui::Ui, app: &mut EditorApp, now: f64, cmds: &mut
     }
     ui.weak(
         "Touch: two fingers are the feet, a finger in the strip steers. \
-         Mouse: left button = left foot, right button = right foot; A/D, arrows or the wheel steer.",
+         Mouse: left button = left foot, right button = right foot; A/D, arrows or the wheel steer. \
+         To walk forward, slide the planted finger back (towards you), as on a treadmill.",
     );
 }

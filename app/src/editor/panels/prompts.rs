@@ -5,7 +5,8 @@
 use super::super::app::{EditorApp, Pending};
 use super::super::character::{self, CharacterOutcome};
 use super::super::commands::{Command, RecoverAnswer, UnsavedAnswer};
-use super::super::export_dialog::export_dialog_ui;
+use super::super::export_dialog::{ExportContext, export_dialog_ui};
+use fingerwalk_core::cycle::RootMode;
 use super::super::files::{self, DialogOutcome, DialogPurpose};
 use super::super::ids;
 
@@ -13,7 +14,14 @@ pub fn prompts_ui(ctx: &egui::Context, app: &mut EditorApp, cmds: &mut Vec<Comma
     file_dialog(ctx, app, cmds);
     character_dialog(ctx, app, cmds);
     if let Some(pending) = &app.rt.pending {
-        unsaved_prompt(ctx, pending, app.rt.doc.path.is_some(), cmds);
+        // A shipped sample is saved under a new name: "Save as...".
+        let has_file = app
+            .rt
+            .doc
+            .path
+            .as_deref()
+            .is_some_and(|p| !files::is_shipped_sample(p));
+        unsaved_prompt(ctx, pending, has_file, cmds);
     }
     if let Some(path) = &app.rt.recover_offer {
         recover_prompt(ctx, path, cmds);
@@ -21,17 +29,31 @@ pub fn prompts_ui(ctx: &egui::Context, app: &mut EditorApp, cmds: &mut Vec<Comma
     if let Some(path) = &app.rt.replace_offer {
         replace_prompt(ctx, path, cmds);
     }
-    let frames = app.export_frames();
+    let info = ExportContext {
+        frames: app.export_frames(),
+        take_fps: app.session().fps(),
+        reference: app.rt.reference.is_some() && app.rt.show_reference,
+        synthesizing: app.rt.synth_progress.is_some(),
+    };
     let source = app.export_source();
-    let take_fps = source.as_ref().map_or(30.0, |s| s.cleaned.fps());
+    // In place or root motion is the take's own setting: the dialog shows
+    // it and a change there is the take's (as on the toolbar).
+    let in_place = app.session().take_settings().in_place;
+    app.export_settings.in_place = in_place;
     export_dialog_ui(
         ctx,
         &mut app.rt.export,
         &mut app.export_settings,
         source,
-        frames,
-        take_fps,
+        &info,
     );
+    if app.export_settings.in_place != in_place {
+        cmds.push(Command::SetLoopRootMode(if app.export_settings.in_place {
+            RootMode::InPlace
+        } else {
+            RootMode::RootMotion
+        }));
+    }
 }
 
 /// The file dialog keeps its own form (folder, name); what it chose is a
@@ -42,7 +64,11 @@ fn file_dialog(ctx: &egui::Context, app: &mut EditorApp, cmds: &mut Vec<Command>
     };
     match files::file_dialog_ui(ctx, dlg) {
         DialogOutcome::Open => {}
-        DialogOutcome::Cancelled => app.rt.file_dialog = None,
+        DialogOutcome::Cancelled => {
+            app.rt.file_dialog = None;
+            // Nothing saved: what waited for a Save As does not happen.
+            app.rt.after_save = None;
+        }
         DialogOutcome::Chosen(p) => {
             let purpose = dlg.purpose;
             app.rt.file_dialog = None;
@@ -54,7 +80,9 @@ fn file_dialog(ctx: &egui::Context, app: &mut EditorApp, cmds: &mut Vec<Command>
     }
 }
 
-/// Character > Open character...: the form's choice is a command.
+/// Character > Open character...: the form's choice is a command; the form
+/// stays open until the character is read (an error shows in it, with
+/// what was typed).
 fn character_dialog(ctx: &egui::Context, app: &mut EditorApp, cmds: &mut Vec<Command>) {
     let Some(dlg) = &mut app.rt.character_dialog else {
         return;
@@ -62,10 +90,7 @@ fn character_dialog(ctx: &egui::Context, app: &mut EditorApp, cmds: &mut Vec<Com
     match character::character_dialog_ui(ctx, dlg) {
         CharacterOutcome::Open => {}
         CharacterOutcome::Cancelled => app.rt.character_dialog = None,
-        CharacterOutcome::Chosen(c) => {
-            app.rt.character_dialog = None;
-            cmds.push(Command::SetCharacter(Some(c)));
-        }
+        CharacterOutcome::Chosen(c) => cmds.push(Command::SetCharacter(Some(c))),
     }
 }
 
@@ -73,6 +98,7 @@ fn unsaved_prompt(ctx: &egui::Context, pending: &Pending, has_path: bool, cmds: 
     let what = match pending {
         Pending::New => "start a new take".to_owned(),
         Pending::Open(p) => format!("open {}", p.display()),
+        Pending::Revert(p) => format!("read {} again", p.display()),
         Pending::Quit => "quit".to_owned(),
     };
     egui::Modal::new(ids::unsaved_prompt()).show(ctx, |ui| {

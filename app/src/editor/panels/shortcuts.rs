@@ -29,8 +29,12 @@ const NEXT_FRAME: KeyboardShortcut = KeyboardShortcut::new(Modifiers::NONE, Key:
 
 /// Turns this frame's key presses into commands. Keys that type text are
 /// left to a focused text field; while recording, the arrows steer (the
-/// pad reads them) instead of stepping frames.
+/// pad reads them) instead of stepping frames. While a modal dialog is
+/// open, every key is the dialog's: none reaches the editor behind it.
 pub fn shortcuts(ctx: &egui::Context, app: &EditorApp, cmds: &mut Vec<Command>) {
+    if app.modal_open() {
+        return;
+    }
     let text_focus = ctx.text_edit_focused();
     let recording = app.is_recording();
     ctx.input_mut(|i| {

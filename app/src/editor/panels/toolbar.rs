@@ -114,26 +114,44 @@ pub fn toolbar_ui(ui: &mut egui::Ui, app: &EditorApp, cmds: &mut Vec<Command>) {
     });
 }
 
-/// The walk-cycle preview: play only the loop region, in place or with
-/// root motion, and place the best loop again.
+/// The walk-cycle preview: play the loop region on repeat, in place or
+/// with root motion (the take's setting, which the export follows too),
+/// and place the best loop again.
 fn loop_controls(ui: &mut egui::Ui, app: &EditorApp, cmds: &mut Vec<Command>) {
     let looping = &app.rt.looping;
-    let has_region = looping.region.is_some() && !app.is_recording();
-    ui.add_enabled_ui(has_region, |ui| {
-        toggle(ui, cmds, Toggle::PlayLoop, looping.playing, "Play loop")
-            .on_hover_text("Play only the timeline's loop region, on repeat; its end is the seam");
-        let mut mode = looping.root_mode;
+    let recording = app.is_recording();
+    let has_region = looping.region.is_some() && !recording;
+    let playing = looping.playing && app.rt.playback.playing;
+    let play = ui
+        .add_enabled(
+            has_region,
+            egui::Button::new(if playing { "Stop loop" } else { "Play loop" }).selected(playing),
+        )
+        .on_hover_text("Play only the timeline's loop region, on repeat; its end is the seam")
+        .on_disabled_hover_text("The take has no full stride to loop");
+    if play.clicked() {
+        cmds.push(Command::Set(Toggle::PlayLoop, !playing));
+    }
+    let in_place = app.session().take_settings().in_place;
+    let mut mode = if in_place {
+        RootMode::InPlace
+    } else {
+        RootMode::RootMotion
+    };
+    ui.add_enabled_ui(!recording, |ui| {
         if ui
             .selectable_value(&mut mode, RootMode::InPlace, "In place")
+            .on_hover_text("The take exports (and its loop plays) on the spot")
             .changed()
             | ui.selectable_value(&mut mode, RootMode::RootMotion, "Root motion")
+                .on_hover_text("The take exports (and its loop plays) travelling")
                 .changed()
         {
             cmds.push(Command::SetLoopRootMode(mode));
         }
     });
     if ui
-        .add_enabled(!looping.windows.is_empty(), egui::Button::new("Best loop"))
+        .add_enabled(!looping.windows.is_empty() && !recording, egui::Button::new("Best loop"))
         .on_hover_text("Place the loop region on the stride with the best seam")
         .clicked()
     {

@@ -116,6 +116,8 @@ pub(super) fn loop_track_ui(
                 },
                 press,
             });
+            // The region is the take's setting: one drag, one undo step.
+            cmds.push(Command::BeginDrag);
         }
         if let Some(Drag {
             kind:
@@ -138,6 +140,7 @@ pub(super) fn loop_track_ui(
         }
         if resp.drag_stopped() {
             state.drag = None;
+            cmds.push(Command::EndDrag);
         }
     }
     painter.rect_filled(bar, 3.0, REGION_COLOR.gamma_multiply(0.8));
