@@ -234,6 +234,10 @@ fn a_character_from_the_menu_is_drawn_and_exported_onto() {
         "{e}"
     );
     assert!(h.state().rt.character.is_some());
+    // The form grew by the message: let it settle where it is drawn.
+    for _ in 0..4 {
+        h.step();
+    }
     h.get_by_label("Cancel").click();
     h.step();
     h.step();

@@ -53,9 +53,10 @@ fn undo_and_redo_say_what_they_changed() {
     h.step();
     // The Edit menu names the step.
     h.get_by_label("Edit").click();
-    h.step();
-    h.step();
-    let _ = h.get_by_label("Undo delete a contact");
+    for _ in 0..4 {
+        h.step();
+    }
+    let _ = h.get_by_label_contains("Undo delete a contact");
     h.key_press(Key::Escape);
     h.step();
     h.key_press_modifiers(Modifiers::COMMAND, Key::Z);

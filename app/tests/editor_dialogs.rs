@@ -29,6 +29,15 @@ struct Behind {
     dirty: bool,
 }
 
+/// Frames enough for a dialog that just opened to be laid out where it
+/// stays (egui sizes a new window on an invisible first frame, then
+/// centres it).
+fn settle(h: &mut Harness<'_, EditorApp>) {
+    for _ in 0..4 {
+        h.step();
+    }
+}
+
 fn behind(h: &Harness<'_, EditorApp>) -> Behind {
     let a = h.state();
     Behind {
@@ -151,8 +160,7 @@ fn keys_typed_in_a_dialog_change_nothing_behind_it() {
     for (name, open, title) in opens {
         let mut h = edited();
         open(&mut h);
-        h.step();
-        h.step();
+        settle(&mut h);
         assert!(h.state().modal_open(), "{name}: the dialog is open");
         let _ = h.get_by_label_contains(title);
         let before = behind(&h);
@@ -192,22 +200,19 @@ fn save_as_from_the_unsaved_question_saves_then_quits() {
     let dir = scratch("quit-save-as");
     let mut h = edited();
     h.key_press_modifiers(Modifiers::COMMAND, Key::Q);
-    h.step();
-    h.step();
+    settle(&mut h);
     assert!(!h.state().is_closing(), "unsaved: it asks first");
     h.get_by_label("Save as...").click();
-    h.step();
-    h.step();
+    settle(&mut h);
     let _ = h.get_by_label("Save the session as");
     {
         let dlg = h.state_mut().rt.file_dialog.as_mut().expect("the Save As dialog");
         dlg.dir = dir.to_string_lossy().into_owned();
         dlg.name = "kept".into();
     }
-    h.step();
+    settle(&mut h);
     h.get_by_role_and_label(Role::Button, "Save").click();
-    h.step();
-    h.step();
+    settle(&mut h);
     let saved = Session::load(&dir.join("kept.fwalk.json")).expect("saved");
     assert_eq!(&saved, h.state().session());
     assert!(!h.state().rt.doc.is_dirty());
@@ -219,14 +224,11 @@ fn save_as_from_the_unsaved_question_saves_then_quits() {
 fn cancelling_the_save_as_does_not_quit() {
     let mut h = edited();
     h.key_press_modifiers(Modifiers::COMMAND, Key::Q);
-    h.step();
-    h.step();
+    settle(&mut h);
     h.get_by_label("Save as...").click();
-    h.step();
-    h.step();
+    settle(&mut h);
     h.get_by_role_and_label(Role::Button, "Cancel").click();
-    h.step();
-    h.step();
+    settle(&mut h);
     assert!(!h.state().is_closing());
     assert!(h.state().rt.doc.is_dirty());
     assert!(!h.state().modal_open());
@@ -246,8 +248,7 @@ fn the_export_defaults_follow_the_take() {
     h.step();
     assert!(h.state().session().take_settings().in_place);
     h.get_by_label("Export...").click();
-    h.step();
-    h.step();
+    settle(&mut h);
     let app = h.state();
     assert_eq!(
         std::path::PathBuf::from(&app.export_settings.path),
@@ -258,18 +259,15 @@ fn the_export_defaults_follow_the_take() {
     let _ = h.get_by_label_contains(&format!("writes {}", dir.join("my-walk.glb").display()));
     // Choosing root motion in the dialog is the take's setting too.
     h.get_by_label("with root motion").click();
-    h.step();
-    h.step();
+    settle(&mut h);
     assert!(!h.state().session().take_settings().in_place);
     // The walk cycle sets the frames: the range says so and is disabled.
     h.get_by_label("walk cycle of the loop region").click();
-    h.step();
-    h.step();
+    settle(&mut h);
     let _ = h.get_by_label("the walk cycle is the loop region's frames");
     // PNG frames are not a loop.
     h.state_mut().export_settings.format = fingerwalk_exporters::export::Format::Png;
-    h.step();
-    h.step();
+    settle(&mut h);
     let _ = h.get_by_label("PNG frames are not a loop: choose a motion file");
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -305,18 +303,16 @@ fn the_character_dialog_keeps_what_was_typed_and_lists_skins() {
     let dir = scratch("character-form");
     let mut h = synthesized(walk(2.0));
     h.state_mut().rt.queued.push(Command::Show(Dialog::OpenCharacter));
-    h.step();
-    h.step();
+    settle(&mut h);
     let missing = dir.join("missing.glb");
     {
         let dlg = h.state_mut().rt.character_dialog.as_mut().expect("the form");
         dlg.path = missing.to_string_lossy().into_owned();
         dlg.map = "my-map.json".into();
     }
-    h.step();
+    settle(&mut h);
     h.get_by_role_and_label(Role::Button, "Open character").click();
-    h.step();
-    h.step();
+    settle(&mut h);
     let dlg = h.state().rt.character_dialog.as_ref().expect("the form stays open");
     assert_eq!(dlg.path, missing.to_string_lossy());
     assert_eq!(dlg.map, "my-map.json");
@@ -332,11 +328,9 @@ fn the_character_dialog_keeps_what_was_typed_and_lists_skins() {
         dlg.path = two.to_string_lossy().into_owned();
         dlg.map.clear();
     }
-    h.step();
-    h.step();
+    settle(&mut h);
     h.get_by_role_and_label(Role::Button, "Open character").click();
-    h.step();
-    h.step();
+    settle(&mut h);
     let dlg = h.state().rt.character_dialog.as_ref().expect("the form stays open");
     assert!(
         dlg.error.as_deref().is_some_and(|e| e.contains("2 skins: pick")),
@@ -344,9 +338,9 @@ fn the_character_dialog_keeps_what_was_typed_and_lists_skins() {
         dlg.error
     );
     assert!(!dlg.error.as_deref().unwrap_or("").contains("--skin"));
+    settle(&mut h);
     h.get_by_label_contains("1 \"Armor\" (2 joints)").click();
-    h.step();
-    h.step();
+    settle(&mut h);
     assert_eq!(h.state().rt.character_dialog.as_ref().map(|d| d.skin.as_str()), Some("1"));
     assert!(status_text(&h).is_empty() || !status_text(&h).contains("--skin"));
     let _ = std::fs::remove_dir_all(&dir);
@@ -416,7 +410,7 @@ fn the_loop_region_and_root_mode_are_saved_opened_and_recovered() {
         .with_size(EVec2::new(1400.0, 900.0))
         .with_step_dt(STEP_DT)
         .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
-    r.step();
+    settle(&mut r);
     r.get_by_label("Recover").click();
     r.step();
     step_until(&mut r, "the recovered synthesis", EditorApp::synthesis_is_current);

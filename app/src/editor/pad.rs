@@ -37,8 +37,7 @@ const KEY_STEER_RAMP_SECS: f32 = 0.6;
 /// notch as `line_scroll_speed` points), a few so that a spin of the wheel
 /// is a gentle curve, not a tight loop.
 pub const WHEEL_STEER_DEG_PER_NOTCH: f32 = 2.5;
-/// Room kept below the pad for its help text (points).
-pub const HELP_RESERVE_PT: f32 = 72.0;
+
 /// Finger ids of the mouse buttons (touch ids are offset past them).
 const MOUSE_FINGER: [u64; 2] = [1_000_000, 1_000_001];
 
@@ -119,6 +118,9 @@ pub struct PadView<'a> {
     pub input_enabled: bool,
     /// Show how to walk forward: a drawn finger sliding back.
     pub walk_hint: bool,
+    /// Room to leave below the pad (points): its help text's height, so
+    /// that a short window shrinks the pad rather than cutting the help.
+    pub reserve_below_pt: f32,
     pub yaw_rad: f32,
     pub alternate_feet: bool,
     /// The contact selected on the timeline, drawn and draggable when not
@@ -172,7 +174,7 @@ pub fn pad_ui(ui: &mut egui::Ui, pad: &mut PadPanel, view: &PadView<'_>) -> PadO
     let mut out = PadOutput::default();
     let width = ui.available_width().max(120.0);
     // The help text below keeps its room (a short window shrinks the pad).
-    let height = (width * 1.25).min((ui.available_height() - HELP_RESERVE_PT).max(160.0));
+    let height = (width * 1.25).min((ui.available_height() - view.reserve_below_pt).max(160.0));
     let (rect, response) =
         ui.allocate_exact_size(EVec2::new(width, height), Sense::click_and_drag());
     let geo = PadGeometry::new(rect);

@@ -120,8 +120,10 @@ pub fn export_through_dialog(
     use egui_kittest::kittest::Queryable as _;
     // Ctrl+E (a window such as the phone pad's may cover the toolbar).
     h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::E);
-    h.step();
-    h.step();
+    // A new window is sized on an invisible first frame, then centred.
+    for _ in 0..4 {
+        h.step();
+    }
     // Opening the dialog puts the output beside the take's file: the test's
     // own output replaces it.
     h.state_mut().export_settings.path = out.to_string_lossy().into_owned();

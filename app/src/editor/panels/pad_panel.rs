@@ -41,6 +41,7 @@ pub fn pad_panel_ui(ui: &mut egui::Ui, app: &mut EditorApp, now: f64, cmds: &mut
         has_focus: ui.ctx().input(|i| i.focused),
         input_enabled: !modal,
         walk_hint: rt.walk_hint,
+        reserve_below_pt: help_height(ui),
     };
     let out = pad_ui(ui, &mut rt.pad, &view);
     cmds.extend(out.commands);
@@ -55,9 +56,20 @@ pub fn pad_panel_ui(ui: &mut egui::Ui, app: &mut EditorApp, now: f64, cmds: &mut
             steer_rad: out.steer_rad,
         }));
     }
-    ui.weak(
-        "Touch: two fingers are the feet, a finger in the strip steers. \
-         Mouse: left button = left foot, right button = right foot; A/D, arrows or the wheel steer. \
-         To walk forward, slide the planted finger back (towards you), as on a treadmill.",
-    );
+    ui.weak(HELP);
+}
+
+/// The pad's help, below it.
+const HELP: &str = "Touch: two fingers are the feet, a finger in the strip steers. \
+     Mouse: left button = left foot, right button = right foot; A/D, arrows or the wheel steer. \
+     To walk forward, slide the planted finger back (towards you), as on a treadmill.";
+
+/// The height the help takes at the panel's width, with the spacing
+/// around it.
+fn help_height(ui: &egui::Ui) -> f32 {
+    let font = egui::TextStyle::Body.resolve(ui.style());
+    let galley = ui
+        .painter()
+        .layout(HELP.to_owned(), font, egui::Color32::WHITE, ui.available_width());
+    galley.size().y + 3.0 * ui.spacing().item_spacing.y + ui.spacing().window_margin.bottomf()
 }
