@@ -166,11 +166,12 @@ fn bad_sessions_and_options() {
         &fw(&["synth", s(&nan), "-o", s(&dir.join("x.glb"))]),
         "nan.fwalk.json",
     );
-    let v2 = dir.join("v2.fwalk.json");
-    std::fs::write(&v2, text.replacen("\"version\": 1", "\"version\": 2", 1)).unwrap();
+    // A version newer than this build's (2) is named as such.
+    let v3 = dir.join("v3.fwalk.json");
+    std::fs::write(&v3, text.replacen("\"version\": 1", "\"version\": 3", 1)).unwrap();
     assert_user_error(
-        &fw(&["synth", s(&v2), "-o", s(&dir.join("x.glb"))]),
-        "version 2",
+        &fw(&["synth", s(&v3), "-o", s(&dir.join("x.glb"))]),
+        "version 3",
     );
     assert_user_error(
         &fw(&[

@@ -8,8 +8,7 @@
 mod common;
 
 use common::editor::{
-    STEP_DT, assert_exports_the_session_on_screen, scratch, step_until, synthesized,
-    touch, walk,
+    STEP_DT, assert_exports_the_session_on_screen, scratch, step_until, synthesized, touch, walk,
 };
 use egui::{Key, Modifiers, TouchPhase, Vec2 as EVec2};
 use egui_kittest::Harness;

@@ -9,7 +9,9 @@ mod common;
 
 use std::time::Duration;
 
-use common::editor::{STEP_DT, harness, scratch, status_text, step_until, synthesized, touch, walk};
+use common::editor::{
+    STEP_DT, harness, scratch, status_text, step_until, synthesized, touch, walk,
+};
 use egui::{Event, Key, Modifiers, MouseWheelUnit, TouchPhase, Vec2 as EVec2};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
@@ -61,10 +63,18 @@ fn undo_and_redo_say_what_they_changed() {
     h.step();
     h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
     h.step();
-    assert!(status_text(&h).contains("undid: delete a contact"), "{}", status_text(&h));
+    assert!(
+        status_text(&h).contains("undid: delete a contact"),
+        "{}",
+        status_text(&h)
+    );
     h.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z);
     h.step();
-    assert!(status_text(&h).contains("redid: delete a contact"), "{}", status_text(&h));
+    assert!(
+        status_text(&h).contains("redid: delete a contact"),
+        "{}",
+        status_text(&h)
+    );
 }
 
 #[test]
@@ -157,7 +167,12 @@ fn a_wheel_notch_steers_a_few_degrees() {
     h.step();
     let geo = h.state().rt.pad.geometry.expect("the pad");
     // A foot down starts the take.
-    touch(&mut h, 1, TouchPhase::Start, geo.screen_from_pad(Vec2::new(-0.01, 0.0)));
+    touch(
+        &mut h,
+        1,
+        TouchPhase::Start,
+        geo.screen_from_pad(Vec2::new(-0.01, 0.0)),
+    );
     h.hover_at(geo.rect.center() + EVec2::new(0.0, -20.0));
     h.step();
     let notches = 10;
@@ -174,7 +189,12 @@ fn a_wheel_notch_steers_a_few_degrees() {
     for _ in 0..30 {
         h.step();
     }
-    touch(&mut h, 1, TouchPhase::End, geo.screen_from_pad(Vec2::new(-0.01, -0.02)));
+    touch(
+        &mut h,
+        1,
+        TouchPhase::End,
+        geo.screen_from_pad(Vec2::new(-0.01, -0.02)),
+    );
     h.get_by_label("Stop").click();
     h.step();
     let s = h.state().session();
@@ -184,7 +204,11 @@ fn a_wheel_notch_steers_a_few_degrees() {
         (1.5..=5.0).contains(&per_notch),
         "{per_notch} degrees a notch ({turn} for {notches})"
     );
-    assert!(s.steering().keys().len() <= 12, "{} keys", s.steering().keys().len());
+    assert!(
+        s.steering().keys().len() <= 12,
+        "{} keys",
+        s.steering().keys().len()
+    );
 }
 
 #[test]
@@ -202,11 +226,20 @@ fn at_1280x720_the_pad_help_and_the_timeline_buttons_are_on_screen() {
         h.step();
     }
     let screen = egui::Rect::from_min_size(egui::Pos2::ZERO, EVec2::new(1280.0, 720.0));
-    for label in ["Zoom in", "Zoom out", "Fit", "Add key", "Export...", "Best loop"] {
+    for label in [
+        "Zoom in",
+        "Zoom out",
+        "Fit",
+        "Add key",
+        "Export...",
+        "Best loop",
+    ] {
         let r = h.get_by_label(label).rect();
         assert!(screen.contains_rect(r), "{label} at {r:?}");
     }
-    let help = h.get_by_label_contains("slide the planted finger back").rect();
+    let help = h
+        .get_by_label_contains("slide the planted finger back")
+        .rect();
     let timeline_top = h.get_by_label("Fit").rect().min.y;
     assert!(
         help.max.y <= timeline_top && screen.contains_rect(help),
@@ -229,7 +262,12 @@ fn the_pad_shows_how_to_walk_forward() {
     // A planted finger sliding back: the user walks; the hint goes.
     touch(&mut h, 1, TouchPhase::Start, at(-0.01, 0.03));
     for i in 1..=8 {
-        touch(&mut h, 1, TouchPhase::Move, at(-0.01, 0.03 - 0.007 * i as f32));
+        touch(
+            &mut h,
+            1,
+            TouchPhase::Move,
+            at(-0.01, 0.03 - 0.007 * i as f32),
+        );
     }
     touch(&mut h, 1, TouchPhase::End, at(-0.01, -0.026));
     h.step();

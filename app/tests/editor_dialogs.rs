@@ -102,7 +102,8 @@ fn edited() -> Harness<'static, EditorApp> {
             delta_secs: 0.05,
         }),
     );
-    h.state_mut().apply(&ctx, Command::Select(Some(Selection::Contact(id))));
+    h.state_mut()
+        .apply(&ctx, Command::Select(Some(Selection::Contact(id))));
     h.state_mut().apply(&ctx, Command::Seek(1.0));
     h.step();
     h
@@ -138,7 +139,10 @@ fn keys_typed_in_a_dialog_change_nothing_behind_it() {
         (
             "Character",
             Box::new(|h| {
-                h.state_mut().rt.queued.push(Command::Show(Dialog::OpenCharacter));
+                h.state_mut()
+                    .rt
+                    .queued
+                    .push(Command::Show(Dialog::OpenCharacter));
             }),
             "Open a character",
         ),
@@ -152,7 +156,10 @@ fn keys_typed_in_a_dialog_change_nothing_behind_it() {
         (
             "Replace",
             Box::new(move |h| {
-                h.state_mut().rt.queued.push(Command::SaveAs(existing.clone()));
+                h.state_mut()
+                    .rt
+                    .queued
+                    .push(Command::SaveAs(existing.clone()));
             }),
             "Replace the file?",
         ),
@@ -169,7 +176,12 @@ fn keys_typed_in_a_dialog_change_nothing_behind_it() {
         let _ = h.get_by_label_contains(title);
         assert_eq!(behind(&h), before, "{name}: the keys reached the editor");
     }
-    assert_eq!(std::fs::read_to_string(dir.join("existing.fwalk.json")).ok().as_deref(), Some("keep"));
+    assert_eq!(
+        std::fs::read_to_string(dir.join("existing.fwalk.json"))
+            .ok()
+            .as_deref(),
+        Some("keep")
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -206,7 +218,12 @@ fn save_as_from_the_unsaved_question_saves_then_quits() {
     settle(&mut h);
     let _ = h.get_by_label("Save the session as");
     {
-        let dlg = h.state_mut().rt.file_dialog.as_mut().expect("the Save As dialog");
+        let dlg = h
+            .state_mut()
+            .rt
+            .file_dialog
+            .as_mut()
+            .expect("the Save As dialog");
         dlg.dir = dir.to_string_lossy().into_owned();
         dlg.name = "kept".into();
     }
@@ -302,38 +319,67 @@ fn two_skins(dir: &std::path::Path) -> std::path::PathBuf {
 fn the_character_dialog_keeps_what_was_typed_and_lists_skins() {
     let dir = scratch("character-form");
     let mut h = synthesized(walk(2.0));
-    h.state_mut().rt.queued.push(Command::Show(Dialog::OpenCharacter));
+    h.state_mut()
+        .rt
+        .queued
+        .push(Command::Show(Dialog::OpenCharacter));
     settle(&mut h);
     let missing = dir.join("missing.glb");
     {
-        let dlg = h.state_mut().rt.character_dialog.as_mut().expect("the form");
+        let dlg = h
+            .state_mut()
+            .rt
+            .character_dialog
+            .as_mut()
+            .expect("the form");
         dlg.path = missing.to_string_lossy().into_owned();
         dlg.map = "my-map.json".into();
     }
     settle(&mut h);
-    h.get_by_role_and_label(Role::Button, "Open character").click();
+    h.get_by_role_and_label(Role::Button, "Open character")
+        .click();
     settle(&mut h);
-    let dlg = h.state().rt.character_dialog.as_ref().expect("the form stays open");
+    let dlg = h
+        .state()
+        .rt
+        .character_dialog
+        .as_ref()
+        .expect("the form stays open");
     assert_eq!(dlg.path, missing.to_string_lossy());
     assert_eq!(dlg.map, "my-map.json");
     assert!(
-        dlg.error.as_deref().is_some_and(|e| e.contains("missing.glb")),
+        dlg.error
+            .as_deref()
+            .is_some_and(|e| e.contains("missing.glb")),
         "{:?}",
         dlg.error
     );
     // A file with two skins: listed, and one picked from the list.
     let two = two_skins(&dir);
     {
-        let dlg = h.state_mut().rt.character_dialog.as_mut().expect("the form");
+        let dlg = h
+            .state_mut()
+            .rt
+            .character_dialog
+            .as_mut()
+            .expect("the form");
         dlg.path = two.to_string_lossy().into_owned();
         dlg.map.clear();
     }
     settle(&mut h);
-    h.get_by_role_and_label(Role::Button, "Open character").click();
+    h.get_by_role_and_label(Role::Button, "Open character")
+        .click();
     settle(&mut h);
-    let dlg = h.state().rt.character_dialog.as_ref().expect("the form stays open");
+    let dlg = h
+        .state()
+        .rt
+        .character_dialog
+        .as_ref()
+        .expect("the form stays open");
     assert!(
-        dlg.error.as_deref().is_some_and(|e| e.contains("2 skins: pick")),
+        dlg.error
+            .as_deref()
+            .is_some_and(|e| e.contains("2 skins: pick")),
         "{:?}",
         dlg.error
     );
@@ -341,7 +387,14 @@ fn the_character_dialog_keeps_what_was_typed_and_lists_skins() {
     settle(&mut h);
     h.get_by_label_contains("1 \"Armor\" (2 joints)").click();
     settle(&mut h);
-    assert_eq!(h.state().rt.character_dialog.as_ref().map(|d| d.skin.as_str()), Some("1"));
+    assert_eq!(
+        h.state()
+            .rt
+            .character_dialog
+            .as_ref()
+            .map(|d| d.skin.as_str()),
+        Some("1")
+    );
     assert!(status_text(&h).is_empty() || !status_text(&h).contains("--skin"));
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -363,13 +416,20 @@ fn the_loop_region_and_root_mode_are_saved_opened_and_recovered() {
         .find(|w| **w != suggested)
         .expect("another loop window");
     let ctx = egui::Context::default();
-    h.state_mut().apply(&ctx, Command::SetLoopRegion(Some(other)));
+    h.state_mut()
+        .apply(&ctx, Command::SetLoopRegion(Some(other)));
     h.get_by_label("In place").click();
     h.step();
     h.step();
     assert_eq!(h.state().rt.looping.region, Some(other));
-    assert!(h.state().rt.doc.is_dirty(), "the take's settings are unsaved changes");
-    assert!(h.state().synthesis_is_current(), "choosing a loop does not re-synthesize");
+    assert!(
+        h.state().rt.doc.is_dirty(),
+        "the take's settings are unsaved changes"
+    );
+    assert!(
+        h.state().synthesis_is_current(),
+        "choosing a loop does not re-synthesize"
+    );
     let file = dir.join("looped.fwalk.json");
     h.state_mut().apply(&ctx, Command::SaveAs(file.clone()));
     h.step();
@@ -413,7 +473,11 @@ fn the_loop_region_and_root_mode_are_saved_opened_and_recovered() {
     settle(&mut r);
     r.get_by_label("Recover").click();
     r.step();
-    step_until(&mut r, "the recovered synthesis", EditorApp::synthesis_is_current);
+    step_until(
+        &mut r,
+        "the recovered synthesis",
+        EditorApp::synthesis_is_current,
+    );
     for _ in 0..4 {
         r.step();
     }
@@ -428,9 +492,13 @@ fn an_old_version_1_file_opens_with_the_default_settings() {
     let sample =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../samples/walk.fwalk.json");
     let text = std::fs::read_to_string(&sample).expect("the sample");
-    assert!(text.contains("\"version\": 1,"), "the sample is a version 1 file");
+    assert!(
+        text.contains("\"version\": 1,"),
+        "the sample is a version 1 file"
+    );
     let mut h = harness(None);
-    h.state_mut().apply(&egui::Context::default(), Command::Open(sample));
+    h.state_mut()
+        .apply(&egui::Context::default(), Command::Open(sample));
     step_until(&mut h, "the synthesis", EditorApp::synthesis_is_current);
     for _ in 0..4 {
         h.step();

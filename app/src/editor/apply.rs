@@ -276,9 +276,10 @@ impl EditorApp {
         let doc = (rt.doc.id(), rt.doc.path.clone());
         if rt.export.opened_for.as_ref() != Some(&doc) {
             let name = &rt.doc.session().metadata().name;
-            self.export_settings.path = files::export_start(rt.doc.path.as_deref(), name, self.export_settings.format)
-                .to_string_lossy()
-                .into_owned();
+            self.export_settings.path =
+                files::export_start(rt.doc.path.as_deref(), name, self.export_settings.format)
+                    .to_string_lossy()
+                    .into_owned();
             rt.export.opened_for = Some(doc);
             rt.export.result = None;
         }
@@ -694,7 +695,9 @@ impl EditorApp {
             .map_err(|e| format!("{}: {e}", r.path.display()));
         match result {
             Ok(s) => {
-                self.rt.doc.replace_session(s, "make a session from the clip");
+                self.rt
+                    .doc
+                    .replace_session(s, "make a session from the clip");
                 // A new document: saving asks where.
                 self.rt.doc.path = None;
                 self.rt.take = None;

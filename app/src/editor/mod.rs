@@ -51,7 +51,9 @@ fn window_size_from_env() -> Option<[f32; 2]> {
     let v = std::env::var(WINDOW_SIZE_ENV).ok()?;
     let (w, h) = v.trim().split_once(['x', 'X'])?;
     let size = [w.trim().parse().ok()?, h.trim().parse().ok()?];
-    size.iter().all(|s: &f32| (100.0..=10_000.0).contains(s)).then_some(size)
+    size.iter()
+        .all(|s: &f32| (100.0..=10_000.0).contains(s))
+        .then_some(size)
 }
 
 /// The sample session the editor opens by default, built into the binary

@@ -542,7 +542,11 @@ fn draw_walk_hint(painter: &egui::Painter, geo: &PadGeometry) {
     let to = geo.screen_from_pad(Vec2::new(0.012, -0.02));
     painter.circle_stroke(from, 11.0, Stroke::new(2.0, col));
     painter.circle_filled(from, 4.0, col);
-    painter.arrow(from + EVec2::new(0.0, 14.0), to - from - EVec2::new(0.0, 14.0), Stroke::new(3.0, col));
+    painter.arrow(
+        from + EVec2::new(0.0, 14.0),
+        to - from - EVec2::new(0.0, 14.0),
+        Stroke::new(3.0, col),
+    );
     let text_at = Pos2::new(geo.rect.center().x, geo.strip.min.y - 6.0);
     let galley = painter.layout(
         "slide the planted finger back to walk".to_owned(),
@@ -550,7 +554,10 @@ fn draw_walk_hint(painter: &egui::Painter, geo: &PadGeometry) {
         col,
         geo.rect.width() - 16.0,
     );
-    let at = Pos2::new(text_at.x - 0.5 * galley.size().x, text_at.y - galley.size().y);
+    let at = Pos2::new(
+        text_at.x - 0.5 * galley.size().x,
+        text_at.y - galley.size().y,
+    );
     painter.rect_filled(
         Rect::from_min_size(at, galley.size()).expand(3.0),
         3.0,

@@ -376,7 +376,10 @@ impl EditorApp {
             None => self.rt.practice.as_ref(),
         };
         let (stalled, walked) = recorder.map_or((false, false), |r| {
-            let (l, rr) = (r.closed_contacts(Foot::Left), r.closed_contacts(Foot::Right));
+            let (l, rr) = (
+                r.closed_contacts(Foot::Left),
+                r.closed_contacts(Foot::Right),
+            );
             let walked = l.iter().chain(rr).any(|c| slid_back(c) >= MIN_SLIDE_M);
             (marching_in_place(l, rr), walked)
         });
@@ -490,14 +493,20 @@ mod tests {
         let left = [step(1, 0.0, -0.2, -0.2), step(3, 1.0, 0.2, 0.2)];
         let right = [step(2, 0.5, 0.0, 0.0)];
         assert!(marching_in_place(&left, &right));
-        assert!(!marching_in_place(&left[..1], &right), "two steps are not yet");
+        assert!(
+            !marching_in_place(&left[..1], &right),
+            "two steps are not yet"
+        );
         // A planted finger sliding back 0.4 m (4 cm on the pad) walks.
         let right = [step(2, 0.5, 0.2, -0.2)];
         assert!(!marching_in_place(&left, &right));
         let more = [step(4, 1.5, 0.0, 0.0)];
         let left2 = [left[0].clone(), left[1].clone()];
         let all_right = [right[0].clone(), more[0].clone()];
-        assert!(!marching_in_place(&left2, &all_right), "the slide is among the last three");
+        assert!(
+            !marching_in_place(&left2, &all_right),
+            "the slide is among the last three"
+        );
     }
 
     #[test]

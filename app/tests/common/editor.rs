@@ -155,7 +155,8 @@ pub fn synth_glb(session: &Session) -> Vec<u8> {
     static MODEL: std::sync::OnceLock<Model> = std::sync::OnceLock::new();
     let model = MODEL.get_or_init(|| Model::builtin().expect("the built-in model"));
     let r = synthesize(model, &SynthRequest::new(session)).expect("synthesis");
-    let dir = scratch(&format!("synth-glb-{:?}", std::thread::current().id()).replace(['(', ')'], ""));
+    let dir =
+        scratch(&format!("synth-glb-{:?}", std::thread::current().id()).replace(['(', ')'], ""));
     let out = dir.join("synth.glb");
     let options = ExportOptions {
         format: Format::Glb,

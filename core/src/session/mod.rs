@@ -25,9 +25,8 @@ pub use edit::{ContactEdge, Edit, EditRefused, Editor, FootPositionChange};
 pub use json::{FILE_EXTENSION, FORMAT, VERSION};
 pub use model::{
     Contact, ContactId, Contacts, DEFAULT_FPS, Foot, Invalid, KNOWN_STYLES, LoopRegion,
-    MAX_DURATION_SECS,
-    MAX_FPS, MAX_PAD_COORD_M, MAX_PAD_TO_GROUND_SCALE, MAX_STYLE_LEN, MAX_YAW_RAD, Metadata,
-    PadSample, Session, SessionParts, TakeSettings, TouchEvent, TouchPhase, check_style,
-    time_of_frame,
+    MAX_DURATION_SECS, MAX_FPS, MAX_PAD_COORD_M, MAX_PAD_TO_GROUND_SCALE, MAX_STYLE_LEN,
+    MAX_YAW_RAD, Metadata, PadSample, Session, SessionParts, TakeSettings, TouchEvent, TouchPhase,
+    check_style, time_of_frame,
 };
 pub use steering::{Interpolation, SteeringCurve, SteeringKey, facing_at_keys, thin_keys};

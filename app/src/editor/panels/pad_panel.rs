@@ -68,8 +68,11 @@ const HELP: &str = "Touch: two fingers are the feet, a finger in the strip steer
 /// around it.
 fn help_height(ui: &egui::Ui) -> f32 {
     let font = egui::TextStyle::Body.resolve(ui.style());
-    let galley = ui
-        .painter()
-        .layout(HELP.to_owned(), font, egui::Color32::WHITE, ui.available_width());
+    let galley = ui.painter().layout(
+        HELP.to_owned(),
+        font,
+        egui::Color32::WHITE,
+        ui.available_width(),
+    );
     galley.size().y + 3.0 * ui.spacing().item_spacing.y + ui.spacing().window_margin.bottomf()
 }

@@ -6,9 +6,9 @@ use super::super::app::{EditorApp, Pending};
 use super::super::character::{self, CharacterOutcome};
 use super::super::commands::{Command, RecoverAnswer, UnsavedAnswer};
 use super::super::export_dialog::{ExportContext, export_dialog_ui};
-use fingerwalk_core::cycle::RootMode;
 use super::super::files::{self, DialogOutcome, DialogPurpose};
 use super::super::ids;
+use fingerwalk_core::cycle::RootMode;
 
 pub fn prompts_ui(ctx: &egui::Context, app: &mut EditorApp, cmds: &mut Vec<Command>) {
     file_dialog(ctx, app, cmds);

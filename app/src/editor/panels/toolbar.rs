@@ -151,7 +151,10 @@ fn loop_controls(ui: &mut egui::Ui, app: &EditorApp, cmds: &mut Vec<Command>) {
         }
     });
     if ui
-        .add_enabled(!looping.windows.is_empty() && !recording, egui::Button::new("Best loop"))
+        .add_enabled(
+            !looping.windows.is_empty() && !recording,
+            egui::Button::new("Best loop"),
+        )
         .on_hover_text("Place the loop region on the stride with the best seam")
         .clicked()
     {
