@@ -109,12 +109,15 @@ fn edited() -> Harness<'static, EditorApp> {
     h
 }
 
+/// What opens one of the dialogs.
+type OpenDialog = dyn Fn(&mut Harness<'_, EditorApp>);
+
 #[test]
 fn keys_typed_in_a_dialog_change_nothing_behind_it() {
     let dir = scratch("modal-keys");
     let existing = dir.join("existing.fwalk.json");
     std::fs::write(&existing, "keep").expect("write");
-    let opens: [(&str, Box<dyn Fn(&mut Harness<'_, EditorApp>)>, &str); 6] = [
+    let opens: [(&str, Box<OpenDialog>, &str); 6] = [
         (
             "Open",
             Box::new(|h| {
