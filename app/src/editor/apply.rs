@@ -206,7 +206,7 @@ impl EditorApp {
                     files::save_as_start(rt.doc.path.as_deref(), &rt.doc.session().metadata().name);
                 rt.file_dialog = Some(FileDialog::new(DialogPurpose::SaveAs, Some(&start)));
             }
-            Command::Show(Dialog::Export) => self.open_export(now),
+            Command::Show(Dialog::Export) => self.open_export(),
             Command::Show(Dialog::OpenCharacter) => {
                 let current = rt.character.as_ref().map(|c| &c.choice);
                 rt.character_dialog = Some(CharacterDialog::new(current));
@@ -271,7 +271,7 @@ impl EditorApp {
     /// Export...: the dialog, with the output beside the take's file and
     /// named after it for a document it was not opened for yet, and the
     /// take on screen synthesized when it is out of date.
-    fn open_export(&mut self, _now: f64) {
+    fn open_export(&mut self) {
         let rt = &mut self.rt;
         let doc = (rt.doc.id(), rt.doc.path.clone());
         if rt.export.opened_for.as_ref() != Some(&doc) {
