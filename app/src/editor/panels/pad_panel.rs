@@ -14,6 +14,7 @@ pub fn pad_panel_ui(ui: &mut egui::Ui, app: &mut EditorApp, now: f64, cmds: &mut
     {
         cmds.push(Command::Set(Toggle::AlternateFeet, alternate));
     }
+    let modal = app.modal_open();
     let rt = &mut app.rt;
     let session = rt.doc.session();
     let (feet, yaw) = match (&rt.recording, &rt.practice) {
@@ -38,6 +39,9 @@ pub fn pad_panel_ui(ui: &mut egui::Ui, app: &mut EditorApp, now: f64, cmds: &mut
         selected,
         now,
         has_focus: ui.ctx().input(|i| i.focused),
+        input_enabled: !modal,
+        walk_hint: rt.walk_hint,
+        reserve_below_pt: help_height(ui),
     };
     let out = pad_ui(ui, &mut rt.pad, &view);
     cmds.extend(out.commands);
@@ -52,8 +56,23 @@ pub fn pad_panel_ui(ui: &mut egui::Ui, app: &mut EditorApp, now: f64, cmds: &mut
             steer_rad: out.steer_rad,
         }));
     }
-    ui.weak(
-        "Touch: two fingers are the feet, a finger in the strip steers. \
-         Mouse: left button = left foot, right button = right foot; A/D, arrows or the wheel steer.",
+    ui.weak(HELP);
+}
+
+/// The pad's help, below it.
+const HELP: &str = "Touch: two fingers are the feet, a finger in the strip steers. \
+     Mouse: left button = left foot, right button = right foot; A/D, arrows or the wheel steer. \
+     To walk forward, slide the planted finger back (towards you), as on a treadmill.";
+
+/// The height the help takes at the panel's width, with the spacing
+/// around it.
+fn help_height(ui: &egui::Ui) -> f32 {
+    let font = egui::TextStyle::Body.resolve(ui.style());
+    let galley = ui.painter().layout(
+        HELP.to_owned(),
+        font,
+        egui::Color32::WHITE,
+        ui.available_width(),
     );
+    galley.size().y + 3.0 * ui.spacing().item_spacing.y + ui.spacing().window_margin.bottomf()
 }
