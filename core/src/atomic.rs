@@ -41,6 +41,20 @@ pub fn write_with(
     }
 }
 
+/// Shows that [`write`] can write `path`: creates and removes a temporary
+/// file beside it, of the name and in the folder that the write's own
+/// temporary takes. A missing or read-only folder is then found before a
+/// long recording (the phone pad's take), not when its end is written.
+pub fn check_writable(path: &Path) -> Result<()> {
+    let tmp_path = temp_path(path);
+    std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&tmp_path)
+        .map_err(|e| Error::io(path, e))?;
+    std::fs::remove_file(&tmp_path).map_err(|e| Error::io(&tmp_path, e))
+}
+
 /// Writes several files that belong together (a `.gltf` and its `.bin`):
 /// every temporary is written and flushed first, then they are renamed
 /// over their targets one right after the other. A failure before the
@@ -132,6 +146,16 @@ mod tests {
             .collect();
         v.sort();
         v
+    }
+
+    #[test]
+    fn check_writable_leaves_nothing_and_names_a_missing_folder() {
+        let dir = scratch("check");
+        check_writable(&dir.join("take.fwalk.json")).expect("writable");
+        assert!(names(&dir).is_empty(), "{:?}", names(&dir));
+        let missing = dir.join("missing-folder").join("t.fwalk.json");
+        let err = check_writable(&missing).expect_err("no folder");
+        assert!(err.to_string().contains("missing-folder"), "{err}");
     }
 
     #[test]

@@ -1,6 +1,7 @@
-//! One phone's WebSocket: read its messages, answer with pings and the
-//! feet that are down, and give the pad up when it goes quiet, closes, is
-//! taken over, or the server stops. Runs on its own thread; every read
+//! One phone's WebSocket: read its messages, answer with pings, the feet
+//! that are down and the take's state, pass its Stop on, and give the pad
+//! up when it goes quiet, closes, is taken over, or the server stops (then
+//! the page is told the session ended, and why). Runs on its own thread; every read
 //! waits at most [`POLL`], so the loop notices all of these promptly.
 
 use std::collections::VecDeque;
@@ -29,11 +30,13 @@ const WRITE_TIMEOUT: Duration = Duration::from_secs(2);
 const MAX_MESSAGE_BYTES: usize = 64 * 1024;
 /// Pings remembered for matching their pongs.
 const PINGS_KEPT: usize = 8;
+/// The take's length is sent this often (the page counts on between).
+const TAKE_EVERY_SECS: f64 = 1.0;
 
 /// Serves one phone until it goes; its feet are lifted then.
 pub(crate) fn run(shared: Arc<Shared>, stream: TcpStream, rest: Vec<u8>, peer: SocketAddr) {
     let id = shared.take_over(peer);
-    match serve(&shared, id, stream, rest) {
+    match serve(&shared, id, stream, rest, peer) {
         Ok(why) => log(&format!("{peer}: {why}")),
         Err(e) => log(&format!("{peer}: connection lost ({e})")),
     }
@@ -45,6 +48,7 @@ fn serve(
     id: u64,
     stream: TcpStream,
     rest: Vec<u8>,
+    peer: SocketAddr,
 ) -> Result<&'static str, tungstenite::Error> {
     stream.set_read_timeout(Some(POLL))?;
     stream.set_write_timeout(Some(WRITE_TIMEOUT))?;
@@ -59,8 +63,12 @@ fn serve(
     let mut next_ping = 1u64;
     let mut last_ping_secs = f64::NEG_INFINITY;
     let mut sent_feet = None;
+    let mut sent_take: Option<(bool, Option<f64>)> = None;
+    let mut last_take_secs = f64::NEG_INFINITY;
     loop {
         if shared.stopping() {
+            let reason = shared.end_reason();
+            let _ = send(&mut ws, &ServerMessage::Ended { reason });
             let _ = ws.close(None);
             let _ = ws.flush();
             return Ok("the pad server stopped");
@@ -96,6 +104,20 @@ fn serve(
             )?;
             sent_feet = Some(feet);
         }
+        let take = shared.take();
+        let changed =
+            sent_take.is_none_or(|(rec, secs)| rec != take.0 || secs.is_some() != take.1.is_some());
+        if changed || now - last_take_secs >= TAKE_EVERY_SECS {
+            send(
+                &mut ws,
+                &ServerMessage::Take {
+                    recording: take.0,
+                    secs: take.1,
+                },
+            )?;
+            sent_take = Some(take);
+            last_take_secs = now;
+        }
         match ws.read() {
             Ok(Message::Text(text)) => {
                 last_heard = Instant::now();
@@ -111,6 +133,7 @@ fn serve(
                         }
                     }
                     Ok(PhoneMessage::Hidden) => shared.lift_all(id, "the page was hidden"),
+                    Ok(PhoneMessage::Stop) => shared.request_stop(id, peer),
                     Err(e) => shared.ignored(&format!("ignored a malformed message ({e})")),
                 }
             }

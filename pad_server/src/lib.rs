@@ -10,19 +10,22 @@
 //!
 //! | concern | rule |
 //! | --- | --- |
-//! | who may connect | only with the random token of [`PadServer::url`]; a foreign `Origin` is refused (403) |
-//! | where it listens | loopback, unless [`ServerConfig::lan`] (then every interface) |
+//! | who may connect | only with the random token of [`PadServer::url`]; a `Host` that is not one of the server's own addresses, or a foreign `Origin`, is refused (403) |
+//! | strangers | cannot crowd the phone out: one 5 s deadline per request, a cap per remote address, the token's own place ([`gate`]) |
+//! | where it listens | loopback, unless [`ServerConfig::lan`] (then the local-network address too, the default route's, not every interface) |
 //! | timing | the phone's timestamps, moved onto the host clock by a ping-measured offset ([`clock`]) |
 //! | a second phone | takes the pad over: the first one's feet are lifted, it is told so and stops reconnecting (a phone that reloads or comes back from a dead Wi-Fi is that second phone, so refusing would lock it out) |
 //! | a lost phone | touch cancel, the page hidden, the socket closed or silent for 3 s: every foot it held is lifted (Cancel events) |
 //! | malformed input | a bad message is logged and ignored; a broken WebSocket ends that connection only |
-//! | threads | an accept thread and one per connection; the UI only drains a channel |
+//! | the take | the page shows whether it records and for how long ([`PadServer::set_take`]); its Stop button asks [`PadServer::take_stop_request`]; a stopping server tells the page the session ended ([`PadServer::close`]) |
+//! | threads | an accept thread (which also reads every request head) and one per connection with the token; the UI only drains a channel |
 //!
 //! Times of the events are seconds on the server's clock
 //! ([`PadServer::now_secs`]).
 
 mod clock;
 mod connection;
+mod gate;
 mod http;
 mod pad_state;
 pub mod protocol;
@@ -31,7 +34,7 @@ mod stats;
 pub mod take;
 mod token;
 
-use std::io::ErrorKind;
+use std::io::Write as _;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr, TcpListener, TcpStream, UdpSocket};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::{Receiver, Sender, channel};
@@ -42,11 +45,16 @@ use std::time::{Duration, Instant};
 use fingerwalk_core::session::recorder::{PadEvent, PointerPhase, STRIP_FRACTION};
 use glam::Vec2;
 
+pub use gate::{MAX_PENDING, MAX_PENDING_PER_ADDRESS, MAX_SERVED};
+pub use http::HEAD_DEADLINE;
 pub use pad_state::Feet;
+pub use protocol::TakeStatus;
 pub use qr::QrMatrix;
 pub use stats::{PadStats, percentile};
 
 use clock::ClockSync;
+use gate::{RefusalLog, Refused};
+use http::Hosts;
 use pad_state::PadState;
 use protocol::{TouchPhase, TouchPoint};
 use stats::Counters;
@@ -57,11 +65,11 @@ pub const DEFAULT_PORT: u16 = 8642;
 /// Pointer ids of the phone's touches: the page's `Touch.identifier` plus
 /// this, past the ids of the editor's mouse buttons and local touches.
 pub const PHONE_POINTER_BASE: u64 = 3_000_000;
-/// Connections being served at once; more are closed at once (a phone
-/// needs one, plus one for loading the page).
-const MAX_CONNECTIONS: usize = 32;
-/// How long the accept loop sleeps when no one is knocking.
-const ACCEPT_POLL: Duration = Duration::from_millis(10);
+/// How long a stopping server waits for its connections to tell their
+/// pages the session ended.
+const CLOSE_WAIT: Duration = Duration::from_secs(1);
+/// What the page is told when the server stops without a reason.
+const STOPPED: &str = "the pad server stopped";
 
 /// The page, with the layout constants filled in by [`page`].
 const PAGE: &str = include_str!("page.html");
@@ -84,6 +92,12 @@ pub enum Error {
     /// The address does not fit a QR code.
     #[error("QR code of the pad's address: {0}")]
     Qr(String),
+    /// The local network was asked for, and this machine has no address
+    /// on one.
+    #[error(
+        "no local network address (this machine has no default route), so no phone can reach it; without the local network the pad is for this machine only"
+    )]
+    NoLan,
 }
 
 /// Called after events were sent (the editor asks egui for a repaint).
@@ -94,8 +108,8 @@ pub type Notify = Arc<dyn Fn() + Send + Sync>;
 pub struct ServerConfig {
     /// 0: any free port.
     pub port: u16,
-    /// Listen on every interface (the phone on the local network) instead
-    /// of loopback only.
+    /// Listen on the local-network address too (the phone on the same
+    /// Wi-Fi), not on loopback only.
     pub lan: bool,
     pub notify: Option<Notify>,
 }
@@ -105,6 +119,7 @@ pub struct ServerConfig {
 pub struct PadServer {
     shared: Arc<Shared>,
     addr: SocketAddr,
+    lan_addr: Option<SocketAddr>,
     url: String,
     accept: Option<JoinHandle<()>>,
 }
@@ -121,31 +136,38 @@ impl PadServer {
     /// Opens the port and starts serving; pad events arrive on the
     /// returned channel, in order.
     pub fn start(config: ServerConfig) -> Result<(Self, Receiver<PadEvent>), Error> {
-        let ip = if config.lan {
-            IpAddr::V4(Ipv4Addr::UNSPECIFIED)
-        } else {
-            IpAddr::V4(Ipv4Addr::LOCALHOST)
+        let bind = |addr: SocketAddr| {
+            let l = TcpListener::bind(addr).map_err(|source| Error::Bind { addr, source })?;
+            l.set_nonblocking(true)?;
+            Ok::<_, Error>(l)
         };
-        let bind_addr = SocketAddr::new(ip, config.port);
-        let listener = TcpListener::bind(bind_addr).map_err(|source| Error::Bind {
-            addr: bind_addr,
-            source,
-        })?;
-        listener.set_nonblocking(true)?;
-        let addr = listener.local_addr()?;
+        let loopback = bind(SocketAddr::new(
+            IpAddr::V4(Ipv4Addr::LOCALHOST),
+            config.port,
+        ))?;
+        let addr = loopback.local_addr()?;
+        let mut listeners = vec![loopback];
+        let lan_addr = if config.lan {
+            let ip = lan_address().ok_or(Error::NoLan)?;
+            let l = bind(SocketAddr::new(ip, addr.port()))?;
+            let a = l.local_addr()?;
+            listeners.push(l);
+            Some(a)
+        } else {
+            None
+        };
         let token = token::new_token()?;
-        let host = if config.lan {
-            lan_address().unwrap_or(IpAddr::V4(Ipv4Addr::LOCALHOST))
-        } else {
-            IpAddr::V4(Ipv4Addr::LOCALHOST)
-        };
-        let url = format!("http://{}/?t={token}", SocketAddr::new(host, addr.port()));
+        let url = format!("http://{}/?t={token}", lan_addr.unwrap_or(addr));
         let (tx, rx) = channel();
         let shared = Arc::new(Shared {
             token,
+            hosts: Hosts::new(addr.port(), lan_addr.map(|a| a.ip())),
             epoch: Instant::now(),
             stop: AtomicBool::new(false),
-            connections: AtomicUsize::new(0),
+            stop_requested: AtomicBool::new(false),
+            served: AtomicUsize::new(0),
+            end_reason: Mutex::new(None),
+            refusals: Mutex::new(RefusalLog::default()),
             state: Mutex::new(State::default()),
             events: tx,
             notify: config.notify,
@@ -154,12 +176,13 @@ impl PadServer {
             let shared = Arc::clone(&shared);
             std::thread::Builder::new()
                 .name("pad-server".into())
-                .spawn(move || accept_loop(&shared, &listener))?
+                .spawn(move || gate::accept_loop(&shared, &listeners))?
         };
         Ok((
             Self {
                 shared,
                 addr,
+                lan_addr,
                 url,
                 accept: Some(accept),
             },
@@ -167,14 +190,64 @@ impl PadServer {
         ))
     }
 
+    /// Stops the server and tells the page why (`reason`, one line: "the
+    /// take is saved as walk.fwalk.json"): the session is over, and the
+    /// page asks for the new code instead of reconnecting. Dropping the
+    /// server does the same with a plain "the pad server stopped".
+    pub fn close(mut self, reason: &str) {
+        self.shutdown(reason);
+    }
+
+    fn shutdown(&mut self, reason: &str) {
+        if self.accept.is_none() {
+            return;
+        }
+        *self
+            .shared
+            .end_reason
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner) = Some(reason.to_string());
+        self.shared.stop.store(true, Ordering::SeqCst);
+        if let Some(h) = self.accept.take() {
+            let _ = h.join();
+        }
+        // The connections see the stop within a poll and tell their pages.
+        let until = Instant::now() + CLOSE_WAIT;
+        while self.shared.served.load(Ordering::SeqCst) > 0 && Instant::now() < until {
+            std::thread::sleep(Duration::from_millis(5));
+        }
+    }
+
+    /// What the page shows about the take: call it when recording starts
+    /// or stops (the editor: every frame).
+    pub fn set_take(&self, status: TakeStatus) {
+        let now = self.shared.now();
+        self.shared.lock().take = match status {
+            TakeStatus::Idle => TakeState::Idle,
+            TakeStatus::Armed => TakeState::Armed,
+            TakeStatus::Recording { secs } => TakeState::Since(now - secs),
+        };
+    }
+
+    /// Whether the phone asked to stop the take (its Stop button, once
+    /// confirmed) since the last call.
+    pub fn take_stop_request(&self) -> bool {
+        self.shared.stop_requested.swap(false, Ordering::SeqCst)
+    }
+
     /// The page's full address, token included (what the QR code holds).
     pub fn url(&self) -> &str {
         &self.url
     }
 
-    /// Where it listens.
+    /// Where it listens on loopback (always).
     pub fn local_addr(&self) -> SocketAddr {
         self.addr
+    }
+
+    /// Where it listens on the local network ([`ServerConfig::lan`]).
+    pub fn lan_addr(&self) -> Option<SocketAddr> {
+        self.lan_addr
     }
 
     /// The address's token.
@@ -206,10 +279,7 @@ impl PadServer {
 
 impl Drop for PadServer {
     fn drop(&mut self) {
-        self.shared.stop.store(true, Ordering::SeqCst);
-        if let Some(h) = self.accept.take() {
-            let _ = h.join();
-        }
+        self.shutdown(STOPPED);
     }
 }
 
@@ -219,8 +289,9 @@ pub fn page() -> String {
 }
 
 /// Logs one line on stderr (the command line's and the editor's log).
+/// A closed stderr (the terminal is gone) loses the line, not the take.
 pub(crate) fn log(line: &str) {
-    eprintln!("fingerwalk pad server: {line}");
+    let _ = writeln!(std::io::stderr(), "fingerwalk pad server: {line}");
 }
 
 /// The address other machines on the local network reach this one by:
@@ -237,9 +308,16 @@ fn lan_address() -> Option<IpAddr> {
 /// What the threads share.
 pub(crate) struct Shared {
     token: String,
+    hosts: Hosts,
     epoch: Instant,
     stop: AtomicBool,
-    connections: AtomicUsize,
+    /// The phone's Stop button.
+    stop_requested: AtomicBool,
+    /// Connections with the token being served.
+    served: AtomicUsize,
+    /// What the page is told when the server stops.
+    end_reason: Mutex<Option<String>>,
+    refusals: Mutex<RefusalLog>,
     state: Mutex<State>,
     events: Sender<PadEvent>,
     notify: Option<Notify>,
@@ -254,6 +332,18 @@ struct State {
     counters: Counters,
     /// Time of the last event handed out: the stream never runs backwards.
     last_secs: f64,
+    take: TakeState,
+    /// When an accept error was last logged.
+    accept_error_logged: Option<Instant>,
+}
+
+/// [`TakeStatus`] with the start on the server's clock.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) enum TakeState {
+    #[default]
+    Idle,
+    Armed,
+    Since(f64),
 }
 
 impl Shared {
@@ -268,6 +358,65 @@ impl Shared {
 
     pub(crate) fn stopping(&self) -> bool {
         self.stop.load(Ordering::SeqCst)
+    }
+
+    pub(crate) fn token(&self) -> &str {
+        &self.token
+    }
+
+    pub(crate) fn hosts(&self) -> &Hosts {
+        &self.hosts
+    }
+
+    pub(crate) fn end_reason(&self) -> String {
+        self.end_reason
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .clone()
+            .unwrap_or_else(|| STOPPED.to_string())
+    }
+
+    pub(crate) fn refusals(&self) -> MutexGuard<'_, RefusalLog> {
+        self.refusals.lock().unwrap_or_else(PoisonError::into_inner)
+    }
+
+    /// Counts a refusal (logged with the others, at most once a second).
+    pub(crate) fn refused(&self, why: Refused, peer: SocketAddr) {
+        self.refusals().note(why, peer);
+        self.lock().counters.refused += 1;
+    }
+
+    pub(crate) fn log_accept_error(&self, e: &std::io::Error) {
+        let mut st = self.lock();
+        let now = Instant::now();
+        if st
+            .accept_error_logged
+            .is_none_or(|t| now - t >= Duration::from_secs(1))
+        {
+            st.accept_error_logged = Some(now);
+            drop(st);
+            log(&format!("accept failed: {e}"));
+        }
+    }
+
+    /// The take as the page is told it: recording, and for how long.
+    pub(crate) fn take(&self) -> (bool, Option<f64>) {
+        let now = self.now();
+        match self.lock().take {
+            TakeState::Idle => (false, None),
+            TakeState::Armed => (true, None),
+            TakeState::Since(t) => (true, Some((now - t).max(0.0))),
+        }
+    }
+
+    /// The phone of connection `id` asks to stop the take.
+    pub(crate) fn request_stop(&self, id: u64, peer: SocketAddr) {
+        if !self.is_active(id) {
+            return;
+        }
+        log(&format!("{peer} asks to stop the take"));
+        self.stop_requested.store(true, Ordering::SeqCst);
+        self.wake();
     }
 
     pub(crate) fn is_active(&self, id: u64) -> bool {
@@ -419,79 +568,25 @@ impl Shared {
     }
 }
 
-fn accept_loop(shared: &Arc<Shared>, listener: &TcpListener) {
-    while !shared.stopping() {
-        match listener.accept() {
-            Ok((stream, peer)) => {
-                if shared.connections.load(Ordering::SeqCst) >= MAX_CONNECTIONS {
-                    log(&format!("{peer}: too many connections, closed"));
-                    continue;
-                }
-                shared.connections.fetch_add(1, Ordering::SeqCst);
-                let s = Arc::clone(shared);
-                let spawned = std::thread::Builder::new()
-                    .name("pad-connection".into())
-                    .spawn(move || {
-                        handle_client(&s, stream, peer);
-                        s.connections.fetch_sub(1, Ordering::SeqCst);
-                    });
-                if let Err(e) = spawned {
-                    shared.connections.fetch_sub(1, Ordering::SeqCst);
-                    log(&format!("{peer}: no thread for the connection ({e})"));
-                }
-            }
-            Err(e) if e.kind() == ErrorKind::WouldBlock => std::thread::sleep(ACCEPT_POLL),
-            Err(e) => {
-                log(&format!("accept failed: {e}"));
-                std::thread::sleep(ACCEPT_POLL);
-            }
-        }
-    }
-}
-
-/// One HTTP request: the page, the WebSocket, or a refusal.
-fn handle_client(shared: &Arc<Shared>, mut stream: TcpStream, peer: SocketAddr) {
+/// A request with the token, on its own thread: the page, the
+/// WebSocket, or a refusal.
+fn serve(shared: &Arc<Shared>, mut stream: TcpStream, head: http::Head, peer: SocketAddr) {
     if stream.set_nonblocking(false).is_err() {
         return;
     }
     let _ = stream.set_nodelay(true);
-    let head = match http::read_head(&mut stream) {
-        Ok(h) => h,
-        Err(http::HeadError::Malformed(why)) => {
-            log(&format!("{peer}: {why}"));
-            let _ = http::respond(
-                &mut stream,
-                "400 Bad Request",
-                "text/plain",
-                b"bad request\n",
-            );
-            return;
-        }
-        Err(http::HeadError::Io(_)) => return,
+    let _ = stream.set_write_timeout(Some(Duration::from_secs(2)));
+    let refuse = |stream: &mut TcpStream, why: Refused, status: &str, body: &[u8]| {
+        shared.refused(why, peer);
+        let _ = http::respond(stream, status, "text/plain", body);
     };
     if head.method != "GET" {
-        let _ = http::respond(
+        return refuse(
             &mut stream,
+            Refused::Method,
             "405 Method Not Allowed",
-            "text/plain",
             b"only GET\n",
         );
-        return;
-    }
-    if let Err(why) = http::check(&head, &shared.token) {
-        let (line, body): (&str, &[u8]) = match why {
-            http::Refusal::Token => (
-                "wrong or missing token",
-                b"forbidden: open the address the editor shows, token included\n",
-            ),
-            http::Refusal::Origin => (
-                "foreign Origin",
-                b"forbidden: the pad only talks to its own page\n",
-            ),
-        };
-        log(&format!("refused {peer} {}: {line}", head.path));
-        let _ = http::respond(&mut stream, "403 Forbidden", "text/plain", body);
-        return;
     }
     match (head.path.as_str(), head.is_websocket_upgrade()) {
         ("/", false) => {
@@ -505,17 +600,18 @@ fn handle_client(shared: &Arc<Shared>, mut stream: TcpStream, peer: SocketAddr) 
         ("/ws", true) => match http::accept_websocket(&mut stream, &head) {
             Some(Ok(())) => connection::run(Arc::clone(shared), stream, head.rest, peer),
             Some(Err(_)) => {}
-            None => {
-                let _ = http::respond(
-                    &mut stream,
-                    "400 Bad Request",
-                    "text/plain",
-                    b"a WebSocket handshake needs Sec-WebSocket-Key and version 13\n",
-                );
-            }
+            None => refuse(
+                &mut stream,
+                Refused::Malformed,
+                "400 Bad Request",
+                b"a WebSocket handshake needs Sec-WebSocket-Key and version 13\n",
+            ),
         },
-        _ => {
-            let _ = http::respond(&mut stream, "404 Not Found", "text/plain", b"not found\n");
-        }
+        _ => refuse(
+            &mut stream,
+            Refused::NotFound,
+            "404 Not Found",
+            b"not found\n",
+        ),
     }
 }

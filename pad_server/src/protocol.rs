@@ -6,9 +6,12 @@
 //! | phone  | `touch`  | `phase` (start, move, end, cancel), `t` (ms, the phone's `performance.now()` clock), `touches`: `[{id, x, y}]` normalised pad positions |
 //! | phone  | `pong`   | `id` (the ping's), `t` (ms, phone clock)                    |
 //! | phone  | `hidden` | the page was hidden: every finger is lifted                  |
+//! | phone  | `stop`   | end the take (the page asked the user to confirm)            |
 //! | server | `ping`   | `id`                                                        |
 //! | server | `feet`   | `left`, `right`, `steer`: which are down                     |
+//! | server | `take`   | `recording` (bool), `secs`: the take's length so far, `null` until its first touch (sent on a change and every second) |
 //! | server | `replaced` | another phone took the pad over (the page stops reconnecting) |
+//! | server | `ended`  | `reason`: the server is stopping; the session is over (the page stops reconnecting and asks for the new code) |
 
 use serde::{Deserialize, Serialize};
 
@@ -50,6 +53,7 @@ pub enum PhoneMessage {
         t: f64,
     },
     Hidden,
+    Stop,
 }
 
 /// What the server sends.
@@ -64,7 +68,26 @@ pub enum ServerMessage {
         right: bool,
         steer: bool,
     },
+    Take {
+        recording: bool,
+        secs: Option<f64>,
+    },
     Replaced,
+    Ended {
+        reason: String,
+    },
+}
+
+/// What the page shows about the take ([`crate::PadServer::set_take`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum TakeStatus {
+    /// Not recording (the editor between takes).
+    #[default]
+    Idle,
+    /// Recording; the take starts at the first touch.
+    Armed,
+    /// Recording, this many seconds long so far.
+    Recording { secs: f64 },
 }
 
 /// Why a text frame was not used (logged, then ignored).
@@ -107,7 +130,7 @@ pub fn parse(text: &str) -> Result<PhoneMessage, Malformed> {
             }
         }
         PhoneMessage::Pong { t, .. } if !t.is_finite() => return Err(Malformed::Time(*t)),
-        PhoneMessage::Pong { .. } | PhoneMessage::Hidden => {}
+        PhoneMessage::Pong { .. } | PhoneMessage::Hidden | PhoneMessage::Stop => {}
     }
     Ok(msg)
 }
@@ -138,6 +161,10 @@ mod tests {
             parse(r#"{"type":"hidden"}"#).expect("valid"),
             PhoneMessage::Hidden
         );
+        assert_eq!(
+            parse(r#"{"type":"stop"}"#).expect("valid"),
+            PhoneMessage::Stop
+        );
         for bad in [
             "",
             "not json",
@@ -150,5 +177,28 @@ mod tests {
         ] {
             assert!(parse(bad).is_err(), "{bad}");
         }
+    }
+}
+
+#[cfg(test)]
+mod wire {
+    use super::ServerMessage;
+
+    #[test]
+    fn server_messages_on_the_wire() {
+        let j = |m: &ServerMessage| serde_json::to_string(m).expect("json");
+        assert_eq!(
+            j(&ServerMessage::Take {
+                recording: true,
+                secs: None
+            }),
+            r#"{"type":"take","recording":true,"secs":null}"#
+        );
+        assert_eq!(
+            j(&ServerMessage::Ended {
+                reason: "stopped".into()
+            }),
+            r#"{"type":"ended","reason":"stopped"}"#
+        );
     }
 }

@@ -28,6 +28,10 @@ pub struct PadStats {
     pub rtt_ms: Option<f32>,
     /// Messages ignored as malformed (each was logged).
     pub ignored: u64,
+    /// Connections refused or closed before they were served: no token,
+    /// a foreign Host or Origin, no request in time, over a cap (logged
+    /// at most once a second, with a count).
+    pub refused: u64,
 }
 
 impl PadStats {
@@ -59,6 +63,7 @@ pub struct Counters {
     pub connections: u64,
     pub events: u64,
     pub ignored: u64,
+    pub refused: u64,
     pub rtt_secs: Option<f64>,
     /// Host times of the events of the last second.
     recent: VecDeque<f64>,
@@ -99,6 +104,7 @@ impl Counters {
             latency_p95_ms: percentile(&sorted, 0.95),
             rtt_ms: self.rtt_secs.map(|s| (s * 1000.0) as f32),
             ignored: self.ignored,
+            refused: self.refused,
         }
     }
 }

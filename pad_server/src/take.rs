@@ -18,6 +18,8 @@ pub const PAD_TO_GROUND_SCALE: f32 = 10.0;
 pub struct Take {
     name: String,
     recorder: Option<Recorder>,
+    /// Time of the first event (the take's start).
+    first_secs: Option<f64>,
     last_secs: f64,
     events: u64,
 }
@@ -28,6 +30,7 @@ impl Take {
         Self {
             name: name.to_string(),
             recorder: None,
+            first_secs: None,
             last_secs: 0.0,
             events: 0,
         }
@@ -47,6 +50,7 @@ impl Take {
         });
         recorder.handle(event);
         recorder.advance(event.time_secs);
+        self.first_secs.get_or_insert(event.time_secs);
         self.last_secs = self.last_secs.max(event.time_secs);
         self.events += 1;
     }
@@ -54,6 +58,19 @@ impl Take {
     /// Events recorded so far.
     pub fn events(&self) -> u64 {
         self.events
+    }
+
+    /// When the take started (its first event), on the events' clock.
+    pub fn start_secs(&self) -> Option<f64> {
+        self.first_secs
+    }
+
+    /// The take so far, as [`Take::finish`] would make it now (feet still
+    /// down are lifted at the last event), leaving the take going on: what
+    /// a recovery file holds.
+    pub fn snapshot(&self) -> Option<Result<Session, Invalid>> {
+        let recorder = self.recorder.clone()?;
+        Some(recorder.finish(self.last_secs))
     }
 
     /// The session, ending at the last event (feet still down are lifted

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 pub mod character_rig;
 pub mod clients;
 pub mod pad;
+pub mod pad_attack;
 
 /// A fixture joint: name, parent, offset (cm), End Site (cm).
 type FixtureJoint<'a> = (&'a str, Option<usize>, [f32; 3], Option<[f32; 3]>);

@@ -89,7 +89,11 @@ pub struct PhoneClient {
     pub ws: WebSocket<TcpStream>,
     epoch: Instant,
     pub feet: Option<(bool, bool, bool)>,
+    /// The take as the server last told it: recording, and its length.
+    pub take: Option<(bool, Option<f64>)>,
     pub replaced: bool,
+    /// The server stopped, with this reason.
+    pub ended: Option<String>,
     pub closed: bool,
 }
 
@@ -120,7 +124,9 @@ impl PhoneClient {
             ws,
             epoch: Instant::now(),
             feet: None,
+            take: None,
             replaced: false,
+            ended: None,
             closed: false,
         })
     }
@@ -157,7 +163,16 @@ impl PhoneClient {
                             let b = |k: &str| v[k].as_bool().unwrap_or(false);
                             self.feet = Some((b("left"), b("right"), b("steer")));
                         }
+                        Some("take") => {
+                            self.take = Some((
+                                v["recording"].as_bool().unwrap_or(false),
+                                v["secs"].as_f64(),
+                            ));
+                        }
                         Some("replaced") => self.replaced = true,
+                        Some("ended") => {
+                            self.ended = Some(v["reason"].as_str().unwrap_or("").to_string());
+                        }
                         _ => {}
                     }
                 }

@@ -4,8 +4,13 @@
 //! The scripted walk must arrive as the same down, move and up sequence
 //! (ids, order and counts exact, positions within 0.5 % of the pad) and
 //! record the golden take; a page reload and a touch cancel leave no foot
-//! down. Skips with a logged reason when Chromium, Node or the script's
-//! npm package are missing; fails then under `FINGERWALK_REQUIRE_CLIENTS=1`.
+//! down. Issue 28: the first-time overlay shows the gesture once (not
+//! after a reload); the recording indicator shows the take's length and
+//! counts on; a token refused again and again ends the session with
+//! "scan the new code"; Stop asks first, then reaches the server, and
+//! the server's stop ends the session on the page with its reason.
+//! Skips with a logged reason when Chromium, Node or the script's npm
+//! package are missing; fails then under `FINGERWALK_REQUIRE_CLIENTS=1`.
 
 use std::process::Command;
 use std::time::Duration;
@@ -13,7 +18,7 @@ use std::time::Duration;
 use fingerwalk_core::session::Session;
 use fingerwalk_core::session::recorder::{PAD_HEIGHT_M, PointerPhase, STRIP_FRACTION};
 use fingerwalk_pad_server::take::{self, PAD_TO_GROUND_SCALE};
-use fingerwalk_pad_server::{Feet, PHONE_POINTER_BASE, PadServer, ServerConfig};
+use fingerwalk_pad_server::{Feet, PHONE_POINTER_BASE, PadServer, ServerConfig, TakeStatus};
 use fingerwalk_tests::clients::{find_program, missing_client, run_client, tail};
 use fingerwalk_tests::pad::{
     Tolerance, compare_takes, drain, golden_walk_path, local_events, walk, walk_path,
@@ -44,12 +49,27 @@ fn a_real_browser_walks_the_pad() {
     }
 
     let (server, rx) = PadServer::start(ServerConfig::default()).expect("start");
+    // A take 65 s long so far: the page shows "REC 1:05" and counts on.
+    server.set_take(TakeStatus::Recording { secs: 65.0 });
     let mut cmd = Command::new(node);
     cmd.arg(tool.join("walk.mjs"))
         .arg(server.url())
         .arg(walk_path())
         .env("CHROMIUM", &chromium);
-    let run = run_client(cmd);
+    let client = std::thread::spawn(move || run_client(cmd));
+    // The page's Stop (step 5) stops the server, as the command does.
+    let until = std::time::Instant::now() + Duration::from_secs(150);
+    while !server.take_stop_request() && !client.is_finished() {
+        assert!(
+            std::time::Instant::now() < until,
+            "the page's Stop never arrived"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let feet = server.feet();
+    let stats = server.stats();
+    server.close("the take is saved as pad walk.fwalk.json");
+    let run = client.join().expect("walk.mjs thread");
     assert!(
         run.success,
         "walk.mjs {}:\n{}",
@@ -63,6 +83,57 @@ fn a_real_browser_walks_the_pad() {
         .unwrap_or_else(|| panic!("no report from walk.mjs:\n{}", tail(&run.output)));
     eprintln!("walk.mjs: {report}");
     let events = drain(&rx, Duration::from_millis(500));
+    let shown: serde_json::Value = serde_json::from_str(report).expect("the report is JSON");
+    let text = |k: &str| shown[k].as_str().unwrap_or_default().to_string();
+    let flag = |k: &str| shown[k].as_bool();
+
+    // The first-time overlay: the gesture, once.
+    assert_eq!(flag("help_first"), Some(true), "no first-time overlay");
+    let help = text("help_text");
+    for needle in [
+        "Two fingers",
+        "slide the planted finger back",
+        "third finger",
+        "strip",
+    ] {
+        assert!(
+            help.contains(needle),
+            "{needle:?} not in the overlay: {help}"
+        );
+    }
+    assert_eq!(flag("help_after_ok"), Some(false), "Got it hides it");
+    assert_eq!(flag("help_after_reload"), Some(false), "first time only");
+    // The recording indicator: the take's length, counting on.
+    let (rec0, rec1) = (text("rec_start"), text("rec_later"));
+    let secs = |t: &str| {
+        let (m, s) = t.strip_prefix("REC ")?.split_once(':')?;
+        Some(m.parse::<u32>().ok()? * 60 + s.parse::<u32>().ok()?)
+    };
+    let (s0, s1) = (secs(&rec0), secs(&rec1));
+    assert!(s0.is_some_and(|s| (65..125).contains(&s)), "{rec0}");
+    assert!(
+        s0.zip(s1)
+            .and_then(|(a, b)| b.checked_sub(a))
+            .is_some_and(|d| (1..=3).contains(&d)),
+        "1.5 s later: {rec0} then {rec1}"
+    );
+    // The token refused again and again: the session is over.
+    let refused = text("refused_text");
+    assert!(
+        refused.contains("Session ended: scan the new code") && refused.contains("no longer valid"),
+        "{refused}"
+    );
+    // Stop asks first; "Keep walking" keeps the take going.
+    assert_eq!(flag("confirm_shown"), Some(true));
+    assert_eq!(flag("confirm_after_no"), Some(false));
+    assert_eq!(text("state_after_no"), "connected");
+    // The server stopped on the page's Stop: the page says so, and why.
+    let ended = text("ended_text");
+    assert!(
+        ended.contains("Session ended: scan the new code")
+            && ended.contains("The take is saved as pad walk.fwalk.json"),
+        "{ended}"
+    );
 
     // 1. The walk: exactly the scripted sequence.
     let steps = walk();
@@ -130,7 +201,6 @@ fn a_real_browser_walks_the_pad() {
         ],
         "after the walk"
     );
-    assert_eq!(server.feet(), Feet::default());
-    let stats = server.stats();
+    assert_eq!(feet, Feet::default());
     eprintln!("{}", stats.summary());
 }

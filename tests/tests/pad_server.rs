@@ -1,9 +1,12 @@
 //! The pad server over loopback with a plain WebSocket client playing the
-//! phone (issue 16): the token and the Origin guard it, malformed frames
-//! are ignored, a lost phone lifts every foot, a second phone takes over,
-//! and a scripted walk records the same take as the same events fed
-//! locally (the golden file `tests/golden/pad/pad_walk.fwalk.json`,
-//! regenerated only with `UPDATE_GOLDEN=1`).
+//! phone (issue 16): the token, the Host and the Origin guard it,
+//! malformed frames are ignored, a lost phone lifts every foot, a second
+//! phone takes over, and a scripted walk records the same take as the
+//! same events fed locally (the golden file
+//! `tests/golden/pad/pad_walk.fwalk.json`, regenerated only with
+//! `UPDATE_GOLDEN=1`). Raw sockets (issue 28): a request has one 5 s
+//! deadline, strangers cannot crowd the phone out, the page is told the
+//! take's state and the session's end, and its Stop reaches the server.
 
 use std::io::{Read as _, Write as _};
 use std::net::{SocketAddr, TcpStream};
@@ -14,9 +17,11 @@ use fingerwalk_core::session::Session;
 use fingerwalk_core::session::recorder::{PadEvent, PointerPhase};
 use fingerwalk_pad_server::protocol::{TouchPhase, TouchPoint};
 use fingerwalk_pad_server::{Feet, PHONE_POINTER_BASE, PadServer, ServerConfig, take};
+use fingerwalk_pad_server::{HEAD_DEADLINE, MAX_PENDING_PER_ADDRESS, TakeStatus};
 use fingerwalk_tests::pad::{
     PhoneClient, Tolerance, compare_takes, drain, golden_walk_path, local_events, wait_for, walk,
 };
+use fingerwalk_tests::pad_attack::{AttackConfig, walk_through_a_crowd};
 
 const WAIT: Duration = Duration::from_secs(5);
 const QUIET: Duration = Duration::from_millis(300);
@@ -31,10 +36,15 @@ fn pt(id: u32, x: f32, y: f32) -> TouchPoint {
 
 /// The status line of a plain HTTP GET.
 fn http_status(addr: SocketAddr, target: &str, extra: &str) -> (String, String) {
+    http_status_host(addr, &addr.to_string(), target, extra)
+}
+
+/// The same, naming `host` in the Host header.
+fn http_status_host(addr: SocketAddr, host: &str, target: &str, extra: &str) -> (String, String) {
     let mut s = TcpStream::connect(addr).expect("connect");
     write!(
         s,
-        "GET {target} HTTP/1.1\r\nHost: {addr}\r\n{extra}Connection: close\r\n\r\n"
+        "GET {target} HTTP/1.1\r\nHost: {host}\r\n{extra}Connection: close\r\n\r\n"
     )
     .expect("write");
     let mut text = String::new();
@@ -336,4 +346,189 @@ fn a_scripted_walk_records_the_golden_take() {
         "{stats:?}"
     );
     eprintln!("{}", stats.summary());
+}
+
+#[test]
+fn a_host_that_is_not_the_servers_own_is_refused() {
+    let (server, _rx) = start();
+    let addr = server.local_addr();
+    let target = format!("/?t={}", server.token());
+    let port = addr.port();
+    for own in [format!("localhost:{port}"), format!("127.0.0.1:{port}")] {
+        let (status, _) = http_status_host(addr, &own, &target, "");
+        assert!(status.contains("200"), "{own}: {status}");
+    }
+    // A DNS-rebinding page: its own name, with an Origin to match.
+    let evil = format!("evil.example:{port}");
+    let origin = format!("Origin: http://{evil}\r\n");
+    for (host, extra) in [(evil.as_str(), origin.as_str()), (evil.as_str(), "")] {
+        let (status, body) = http_status_host(addr, host, &target, extra);
+        assert!(status.contains("403"), "{host}: {status}");
+        assert!(!body.contains("touchstart"), "no page for a foreign Host");
+    }
+    let (status, _) = http_status_host(addr, "127.0.0.1:1", &target, "");
+    assert!(status.contains("403"), "another port: {status}");
+    assert!(server.stats().refused >= 3);
+}
+
+/// Reads until the server closes the connection (or `limit`): how long
+/// that took (at least `limit`: still open).
+fn until_closed(s: &mut TcpStream, limit: Duration) -> Duration {
+    let t = std::time::Instant::now();
+    s.set_read_timeout(Some(Duration::from_millis(50)))
+        .expect("timeout");
+    let mut buf = [0u8; 256];
+    while t.elapsed() < limit {
+        match s.read(&mut buf) {
+            Ok(0) => return t.elapsed(),
+            Ok(_) => {}
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+                ) => {}
+            Err(_) => return t.elapsed(),
+        }
+    }
+    limit
+}
+
+#[test]
+fn a_request_has_one_deadline_not_one_per_read() {
+    let (server, _rx) = start();
+    let addr = server.local_addr();
+    // The valid token, so that only the deadline can close it: a byte a
+    // second keeps every single read well within 5 s.
+    let mut s = TcpStream::connect(addr).expect("connect");
+    let head = format!("GET /?t={} HTTP/1.1\r\nHost: {addr}\r\n", server.token());
+    s.write_all(head.as_bytes()).expect("request line");
+    let writer = {
+        let mut s = s.try_clone().expect("clone");
+        std::thread::spawn(move || {
+            for _ in 0..9 {
+                std::thread::sleep(Duration::from_secs(1));
+                if s.write_all(b"X").is_err() {
+                    return;
+                }
+            }
+        })
+    };
+    let closed = until_closed(&mut s, Duration::from_secs(9));
+    let _ = writer.join();
+    let secs = closed.as_secs_f64();
+    assert!(
+        closed < Duration::from_secs(9),
+        "still open after 9 s of a byte a second"
+    );
+    let deadline = HEAD_DEADLINE.as_secs_f64();
+    assert!(
+        secs > deadline - 0.5 && secs < deadline + 1.5,
+        "closed after {secs:.2} s, the deadline is {deadline} s"
+    );
+}
+
+#[test]
+fn a_wrong_token_is_refused_before_the_headers_arrive() {
+    let (server, _rx) = start();
+    let addr = server.local_addr();
+    let mut s = TcpStream::connect(addr).expect("connect");
+    s.write_all(b"GET /ws?t=0123456789abcdef0123456789abcdef HTTP/1.1\r\n")
+        .expect("request line");
+    s.set_read_timeout(Some(Duration::from_secs(2)))
+        .expect("timeout");
+    let mut text = String::new();
+    let _ = s.read_to_string(&mut text);
+    assert!(text.starts_with("HTTP/1.1 403"), "{text:?}");
+}
+
+#[test]
+fn strangers_of_one_address_push_out_their_own_oldest() {
+    let (server, _rx) = start();
+    let addr = server.local_addr();
+    let mut idle: Vec<TcpStream> = (0..MAX_PENDING_PER_ADDRESS + 4)
+        .map(|_| TcpStream::connect(addr).expect("connect"))
+        .collect();
+    std::thread::sleep(Duration::from_millis(300));
+    // The first four are closed (the cap is per address), the rest wait.
+    let closed: Vec<bool> = idle
+        .iter_mut()
+        .map(|s| until_closed(s, Duration::from_millis(200)) < Duration::from_millis(200))
+        .collect();
+    assert_eq!(closed.iter().filter(|c| **c).count(), 4, "{closed:?}");
+    assert!(closed[..4].iter().all(|c| *c), "the oldest go: {closed:?}");
+    // The phone still gets in, and the page loads.
+    PhoneClient::connect(addr, server.token(), None).expect("the phone connects");
+    assert!(
+        http_status(addr, &format!("/?t={}", server.token()), "")
+            .0
+            .contains("200")
+    );
+}
+
+#[test]
+fn a_take_through_slow_and_idle_strangers_loses_nothing() {
+    // The soak's crowd, smaller and faster (pad_soak has the full one).
+    let cfg = AttackConfig {
+        slow: 40,
+        slow_byte_every: Duration::from_secs(1),
+        idle: 100,
+        reopen_per_sec: 100,
+        max_duration: Duration::from_secs(40),
+    };
+    let w = walk_through_a_crowd(cfg, Duration::from_secs(2), 3);
+    eprintln!("{:?} {:?} {}", w.connects, w.report, w.stats.summary());
+    assert!(w.page_status.contains("200"), "{}", w.page_status);
+    assert!(w.connects.iter().all(Result::is_ok), "{:?}", w.connects);
+    assert_eq!(w.events.len(), w.expected.len());
+    for (g, e) in w.events.iter().zip(&w.expected) {
+        assert_eq!((g.pointer, g.phase), (e.pointer, e.phase));
+    }
+    assert!(w.stats.refused > 0, "the strangers were refused");
+}
+
+#[test]
+fn the_page_is_told_the_take_and_its_stop_reaches_the_server() {
+    let (server, _rx) = start();
+    let mut phone =
+        PhoneClient::connect(server.local_addr(), server.token(), None).expect("connect");
+    phone.pump(200);
+    assert_eq!(phone.take, Some((false, None)), "not recording at first");
+    server.set_take(TakeStatus::Armed);
+    phone.pump(200);
+    assert_eq!(phone.take, Some((true, None)), "recording, no touch yet");
+    server.set_take(TakeStatus::Recording { secs: 12.0 });
+    phone.pump(1300);
+    let secs = phone.take.and_then(|t| t.1).expect("the take's length");
+    assert!((12.0..14.0).contains(&secs), "{secs}");
+    assert!(!server.take_stop_request());
+    phone.send_text(r#"{"type":"stop"}"#);
+    let until = std::time::Instant::now() + WAIT;
+    while !server.take_stop_request() {
+        assert!(std::time::Instant::now() < until, "the Stop never arrived");
+        phone.pump(10);
+    }
+    assert!(!server.take_stop_request(), "asked once, answered once");
+}
+
+#[test]
+fn a_stopping_server_tells_the_page_the_session_ended() {
+    let (server, _rx) = start();
+    let mut phone =
+        PhoneClient::connect(server.local_addr(), server.token(), None).expect("connect");
+    phone.pump(200);
+    server.close("the take is saved as walk.fwalk.json");
+    phone.pump(300);
+    assert_eq!(
+        phone.ended.as_deref(),
+        Some("the take is saved as walk.fwalk.json")
+    );
+    assert!(phone.closed);
+
+    let (server, _rx) = start();
+    let mut phone =
+        PhoneClient::connect(server.local_addr(), server.token(), None).expect("connect");
+    phone.pump(200);
+    drop(server);
+    phone.pump(300);
+    assert_eq!(phone.ended.as_deref(), Some("the pad server stopped"));
 }

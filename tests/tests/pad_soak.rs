@@ -1,6 +1,10 @@
-//! The pad server's soak test (issue 16): ten minutes of touch events at
-//! 120 Hz over loopback lose none and keep memory flat. Only with
-//! `FINGERWALK_LONG_TESTS=1` (CI sets it).
+//! The pad server's soak tests, only with `FINGERWALK_LONG_TESTS=1` (CI
+//! sets it):
+//! - ten minutes of touch events at 120 Hz over loopback lose none and
+//!   keep memory flat (issue 16);
+//! - a real take while 40 slow clients (a byte every 4 s) and 500 idle
+//!   connections crowd the server: the page loads, the phone connects
+//!   every time, and the walk arrives whole (issue 28).
 //!
 //! The count is the issue's (10 min x 120 Hz = 72,000 events, a walk of
 //! two feet stepping in turn), with phone timestamps 1/120 s apart, but
@@ -16,6 +20,7 @@ use fingerwalk_core::session::recorder::PointerPhase;
 use fingerwalk_pad_server::protocol::{TouchPhase, TouchPoint};
 use fingerwalk_pad_server::{PHONE_POINTER_BASE, PadServer, ServerConfig};
 use fingerwalk_tests::pad::{PhoneClient, touch_json};
+use fingerwalk_tests::pad_attack::{AttackConfig, walk_through_a_crowd};
 
 const LONG_ENV: &str = "FINGERWALK_LONG_TESTS";
 const RATE_HZ: f64 = 120.0;
@@ -117,4 +122,54 @@ fn ten_minutes_at_120_hz_lose_nothing_and_keep_memory_flat() {
             (b - a) >> 10
         );
     }
+}
+
+#[test]
+fn a_take_through_40_slow_clients_and_500_idle_connections_loses_nothing() {
+    if std::env::var(LONG_ENV).as_deref() != Ok("1") {
+        fingerwalk_tests::skip(
+            "pad_soak crowd",
+            &format!("a long test: set {LONG_ENV}=1"),
+            None,
+        );
+        return;
+    }
+    let cfg = AttackConfig {
+        slow: 40,
+        slow_byte_every: Duration::from_secs(4),
+        idle: 500,
+        reopen_per_sec: 200,
+        max_duration: Duration::from_secs(90),
+    };
+    // Ten seconds of crowd first: past two of the slow clients' bytes, so
+    // a per-read timeout would have let them hold every place by now.
+    let start = Instant::now();
+    let w = walk_through_a_crowd(cfg, Duration::from_secs(10), 5);
+    eprintln!(
+        "pad soak crowd: {:.1} s; page {}; phone connects {:?} ms; {} of {} events; strangers {:?}; {}; refused {}",
+        start.elapsed().as_secs_f64(),
+        w.page_status,
+        w.connects,
+        w.events.len(),
+        w.expected.len(),
+        w.report,
+        w.stats.summary(),
+        w.stats.refused
+    );
+    assert!(w.page_status.contains("200"), "{}", w.page_status);
+    for c in &w.connects {
+        let ms = c.as_ref().expect("the phone connects through the crowd");
+        assert!(*ms < 2000.0, "a connection took {ms} ms");
+    }
+    assert_eq!(w.events.len(), w.expected.len(), "events lost or added");
+    for (g, e) in w.events.iter().zip(&w.expected) {
+        assert_eq!((g.pointer, g.phase), (e.pointer, e.phase));
+        assert!((g.position - e.position).length() < 1e-6, "{g:?} vs {e:?}");
+    }
+    assert!(
+        w.report.opened >= 540 && w.report.closed_by_server > 0,
+        "the crowd was there: {:?}",
+        w.report
+    );
+    assert!(w.stats.refused > 0);
 }

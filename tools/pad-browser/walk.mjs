@@ -6,11 +6,19 @@
 //    the steps' times;
 // 2. a finger down, then the page reloaded (the socket goes: the server
 //    must lift it);
-// 3. a finger down, then a touch cancel.
+// 3. a finger down, then a touch cancel;
+// 4. the token refused (the address's token swapped for another, as on a
+//    phone left open from the previous take): the page must end the
+//    session and ask for the new code; then back to the real token;
+// 5. Stop: the confirmation dismissed once, then confirmed; the server
+//    (the Rust test) stops, and the page must say the session ended.
+// Before the walk it dismisses the first-time overlay, and reads the
+// recording indicator (the test sets the take recording) twice.
 // Prints one JSON line at the end: {"done": true, "viewport": [w, h],
-// "identifiers": [...]} (the Touch.identifier values the page saw, in
-// order). The Rust test `pad_browser` runs it and checks what the server
-// handed out. Chromium: $CHROMIUM or /usr/bin/chromium (Debian's).
+// "identifiers": [...], ...} (the Touch.identifier values the page saw,
+// in order, and what the page showed). The Rust test `pad_browser` runs
+// it and checks what the server handed out. Chromium: $CHROMIUM or
+// /usr/bin/chromium (Debian's).
 import { chromium } from "playwright-core";
 import { mkdtempSync, readFileSync, rmSync } from "node:fs";
 import { tmpdir } from "node:os";
@@ -57,9 +65,21 @@ try {
       }, { capture: true, passive: true });
     }
   });
+  const shown = (sel) => page.isVisible(sel);
+  const text = async (sel) => (await page.textContent(sel)).replace(/\s+/g, " ").trim();
   await page.goto(url);
+  // The first-time overlay: the gesture, until "Got it".
+  const helpFirst = await shown("#help");
+  const helpText = await text("#help");
+  await page.tap("#help-ok");
+  const helpAfterOk = await shown("#help");
   await connected();
   await spy();
+  // The recording indicator, twice, 1.5 s apart.
+  await sleep(300);
+  const recStart = await text("#rec");
+  await sleep(1500);
+  const recLater = await text("#rec");
   const stripFraction = await page.evaluate(() => STRIP_FRACTION);
   const feetH = H * (1 - stripFraction);
   const px = (p) => ({ x: W / 2 + p.x * feetH, y: feetH / 2 - p.y * feetH });
@@ -102,6 +122,7 @@ try {
   await sleep(300);
   await page.reload();
   await connected();
+  const helpAfterReload = await shown("#help");
   // The emulated finger is still down for Chromium: lift it (the new
   // page never saw it and sends nothing).
   await touch("touchCancel", []).catch(() => {});
@@ -112,7 +133,36 @@ try {
   await sleep(300);
   await touch("touchCancel", []); // cancels every point down
   await sleep(500);
-  console.log(JSON.stringify({ done: true, viewport: [W, H], strip_fraction: stripFraction, identifiers }));
+
+  // 4. The token refused, repeatedly: the session ended.
+  const search = await page.evaluate(() => location.search);
+  await page.evaluate(() => {
+    history.replaceState(null, "", location.pathname + "?t=" + "0".repeat(32));
+    ws.close();
+  });
+  await page.waitForSelector('body[data-state="ended"]', { timeout: 20000 });
+  const refusedText = await text("#notice");
+  await page.evaluate((s) => history.replaceState(null, "", location.pathname + s), search);
+  await page.tap("#notice");
+  await connected();
+
+  // 5. Stop, with its confirmation.
+  await page.tap("#stop");
+  const confirmShown = await shown("#confirm");
+  await page.tap("#stop-no");
+  const confirmAfterNo = await shown("#confirm");
+  const stateAfterNo = await page.evaluate(() => document.body.dataset.state);
+  await page.tap("#stop");
+  await page.tap("#stop-yes");
+  await page.waitForSelector('body[data-state="ended"]', { timeout: 20000 });
+  const endedText = await text("#notice");
+  console.log(JSON.stringify({
+    done: true, viewport: [W, H], strip_fraction: stripFraction, identifiers,
+    help_first: helpFirst, help_text: helpText, help_after_ok: helpAfterOk, help_after_reload: helpAfterReload,
+    rec_start: recStart, rec_later: recLater, refused_text: refusedText,
+    confirm_shown: confirmShown, confirm_after_no: confirmAfterNo, state_after_no: stateAfterNo,
+    ended_text: endedText,
+  }));
 } finally {
   await context.close();
   rmSync(userDataDir, { recursive: true, force: true });

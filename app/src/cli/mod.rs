@@ -279,7 +279,8 @@ pub enum Command {
     },
     /// Records a take from a phone or tablet used as the pad: prints the
     /// page's address (token included) as the first line, writes the take
-    /// on Ctrl+C or after --seconds.
+    /// on Ctrl+C, SIGTERM, SIGHUP, the phone's Stop or after --seconds;
+    /// saves it every 2 s to OUTPUT's recovery file meanwhile.
     PadServer {
         /// The take to write (.fwalk.json).
         #[arg(short, long)]
@@ -296,6 +297,14 @@ pub enum Command {
         /// Print one line at the end: events, latency percentiles, round trip.
         #[arg(long)]
         stats: bool,
+        /// Keep the take a run that did not finish left in the recovery
+        /// file (NAME.recovery.fwalk.json): write it as the output, serve
+        /// nothing.
+        #[arg(long, conflicts_with = "discard_recovery")]
+        recover: bool,
+        /// Delete that recovery file and record a new take.
+        #[arg(long)]
+        discard_recovery: bool,
     },
     /// Compares two exports (glTF or BVH) joint by joint, frame by frame.
     Diff {
@@ -492,12 +501,16 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             lan,
             seconds,
             stats,
+            recover,
+            discard_recovery,
         }) => pad_server::run(pad_server::Args {
             output: &output,
             port,
             lan,
             seconds,
             stats,
+            recover,
+            discard_recovery,
         }),
         Some(Command::Diff { a, b, tolerance }) => {
             if diff::run(&a, &b, tolerance)? {

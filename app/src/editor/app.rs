@@ -464,7 +464,10 @@ impl EditorApp {
         for c in answers {
             self.apply(&ctx, c);
         }
-        self.rt.phone.window(&ctx);
+        // The phone's page shows the take; its Stop button stops it.
+        if self.rt.phone.window(&ctx, self.rt.recording.as_ref(), now) {
+            self.rt.queued.push(Command::StopRecording);
+        }
         self.tick_recording(now);
         self.advance_playback(dt);
         self.maybe_resynthesize(false);

@@ -3,13 +3,21 @@
 //! code, and hands the phone's [`PadEvent`]s, moved onto the UI clock, to
 //! the same path as local touch (recording, live preview, trails). The UI
 //! thread only drains a channel, so a slow or lost phone never blocks it.
+//!
+//! The code it shows is one a phone can use: on loopback (the default) no
+//! other device can reach the server, so the window says so and shows no
+//! code, until the user allows the local network; then the code holds the
+//! local-network address. The server runs while the window is open:
+//! closing it stops the server (the page is told the session ended).
 
 use std::sync::Arc;
 use std::sync::mpsc::Receiver;
 
 use egui::{Color32, Rect, Sense, Vec2 as EVec2};
 use fingerwalk_core::session::recorder::PadEvent;
-use fingerwalk_pad_server::{DEFAULT_PORT, PadServer, QrMatrix, ServerConfig};
+use fingerwalk_pad_server::{DEFAULT_PORT, PadServer, QrMatrix, ServerConfig, TakeStatus};
+
+use super::recording::ActiveRecording;
 
 /// Screen points per QR module (a phone camera reads it from a metre).
 const QR_MODULE_PT: f32 = 5.0;
@@ -76,9 +84,12 @@ impl PhonePad {
         }
     }
 
-    /// Stops the server: the phone's feet are lifted.
+    /// Stops the server: the phone's feet are lifted and its page told
+    /// the session ended.
     pub fn stop(&mut self) {
-        self.running = None;
+        if let Some(r) = self.running.take() {
+            r.server.close("the editor stopped the phone pad");
+        }
     }
 
     /// The running server (its address, figures).
@@ -111,9 +122,26 @@ impl PhonePad {
     }
 
     /// The window: address, QR code, the local-network switch, figures.
-    pub fn window(&mut self, ctx: &egui::Context) {
+    /// Tells the phone's page about the take (`recording`, at `now` on the
+    /// UI clock); true when the phone asked to stop it (its Stop button).
+    pub(super) fn window(
+        &mut self,
+        ctx: &egui::Context,
+        recording: Option<&ActiveRecording>,
+        now: f64,
+    ) -> bool {
+        let stop_asked = self.running.as_ref().is_some_and(|r| {
+            r.server.set_take(match recording {
+                None => TakeStatus::Idle,
+                Some(rec) if rec.recorder.is_none() => TakeStatus::Armed,
+                Some(rec) => TakeStatus::Recording {
+                    secs: f64::from(rec.take_time(now)),
+                },
+            });
+            r.server.take_stop_request()
+        }) && recording.is_some();
         if !self.open {
-            return;
+            return stop_asked;
         }
         let mut open = true;
         let mut restart = false;
@@ -127,8 +155,8 @@ impl PhonePad {
                     ui.colored_label(Color32::from_rgb(230, 80, 80), e);
                 }
                 match &self.running {
-                    Some(r) => {
-                        ui.label("Open this address on the phone or tablet, or scan the code:");
+                    Some(r) if r.lan => {
+                        ui.label("Scan the code with the phone or tablet, on the same Wi-Fi, or open this address:");
                         ui.horizontal(|ui| {
                             ui.monospace(r.server.url());
                             if ui.small_button("Copy").clicked() {
@@ -138,10 +166,26 @@ impl PhonePad {
                         if let Some(qr) = &r.qr {
                             qr_ui(ui, qr);
                         }
+                        ui.colored_label(
+                            Color32::from_rgb(230, 170, 60),
+                            "Every device on this network can reach the page (plain HTTP): only the token in the address keeps it from walking the pad.",
+                        );
                         ui.label(r.server.stats().summary());
-                        if !r.lan {
-                            ui.weak("This machine only: turn on the local network for a phone on the same Wi-Fi.");
-                        }
+                    }
+                    Some(r) => {
+                        ui.colored_label(
+                            Color32::from_rgb(230, 170, 60),
+                            "No phone can open the pad yet: it listens on 127.0.0.1, this computer's own loopback address, which no other device can reach.",
+                        );
+                        ui.label("To use a phone or tablet on the same Wi-Fi, allow the local network below; the code then appears here.");
+                        ui.horizontal(|ui| {
+                            ui.label("A browser on this computer:");
+                            ui.monospace(r.server.url());
+                            if ui.small_button("Copy").clicked() {
+                                ui.ctx().copy_text(r.server.url().to_string());
+                            }
+                        });
+                        ui.label(r.server.stats().summary());
                     }
                     None => {
                         ui.label("The phone pad is stopped.");
@@ -149,7 +193,7 @@ impl PhonePad {
                 }
                 ui.separator();
                 let was = self.lan;
-                ui.checkbox(&mut self.lan, "Local network (phones on the same Wi-Fi may connect, with the address's token)");
+                ui.checkbox(&mut self.lan, "Allow the local network (phones on the same Wi-Fi may connect, with the address's token)");
                 restart = was != self.lan;
                 ui.horizontal(|ui| {
                     if self.running.is_some() {
@@ -158,19 +202,17 @@ impl PhonePad {
                         restart |= ui.button("Start").clicked();
                     }
                 });
-                ui.weak("The address's token is the key: anyone who can read it may walk the pad.");
+                ui.weak("The address's token is the key: anyone who can read it may walk the pad. Closing this window stops the phone pad.");
             });
-        // Closing the window keeps the phone pad running (the status bar
-        // shows it; File > Phone pad... brings the window back): only Stop
-        // stops it.
-        if stop {
+        if stop || !open {
             self.stop();
         }
-        if restart {
+        if restart && open {
             self.stop();
             self.start(ctx);
         }
         self.open = open;
+        stop_asked
     }
 }
 
