@@ -219,9 +219,15 @@ fn admit(shared: &Shared, pending: &mut Vec<Pending>, stream: TcpStream, peer: S
 /// Reads what has arrived and decides, if it can.
 fn step(shared: &Shared, p: &mut Pending, chunk: &mut [u8], now: Instant) -> Step {
     let mut progressed = false;
+    // Closed by the client (what it sent before still counts: a refused
+    // request is counted as one).
+    let mut eof = false;
     while p.buf.len() < MAX_HEAD_BYTES {
         match p.stream.read(chunk) {
-            Ok(0) => return Step::Gone,
+            Ok(0) => {
+                eof = true;
+                break;
+            }
             Ok(n) => {
                 p.buf.extend_from_slice(&chunk[..n]);
                 progressed = true;
@@ -247,6 +253,9 @@ fn step(shared: &Shared, p: &mut Pending, chunk: &mut [u8], now: Instant) -> Ste
                 Err(_) => return Step::Refuse(Refused::Malformed),
             }
         }
+    }
+    if eof {
+        return Step::Gone;
     }
     if now.duration_since(p.accepted) >= HEAD_DEADLINE {
         return Step::Refuse(Refused::TimedOut);
