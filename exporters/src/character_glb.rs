@@ -1,11 +1,14 @@
-//! A retargeted motion written into the user's own `.glb`: the file's
-//! JSON and binary chunk are kept as they are (meshes, skins, materials,
-//! textures, every node) and one animation is written in place of the
-//! file's animations, with a channel per joint of the chosen skin's
-//! skeleton (its joints and the nodes between them; rotation for every
-//! joint, translation for the joints the motion moves), its data
-//! appended to the binary chunk. Joint values are turned back into each
-//! node's own space (the nodes above the root joint and their scale, see
+//! A retargeted motion written into a copy of the user's own character
+//! file, as one `.glb`: the file's meshes, skins, materials, textures and
+//! nodes are kept as they are (a `.gltf`'s buffers and images beside it
+//! folded in, [`crate::character_pack`]) and one animation is written
+//! with a channel per joint of the chosen skin's skeleton (its joints and
+//! the nodes between them; rotation for every joint, translation for the
+//! joints the motion moves), its data appended to the binary chunk. The
+//! file's own animations are removed with their data, or kept after the
+//! new one ([`WriteOptions::keep_animations`]); nothing is left that no
+//! part of the file uses. Joint values are turned back into each node's
+//! own space (the nodes above the root joint and their scale, see
 //! [`crate::character`]).
 
 use std::path::Path;
@@ -14,6 +17,7 @@ use fingerwalk_core::{Motion, Quat, Vec3, atomic};
 use serde_json::{Value, json};
 
 use crate::character::skin_of;
+use crate::character_pack::Pack;
 use crate::gltf_writer::LoopInfo;
 use crate::{Error, Result, gltf_reader};
 
@@ -24,47 +28,46 @@ fn bad(path: &Path, message: impl Into<String>) -> Error {
     }
 }
 
-/// The JSON and BIN chunks of a GLB.
-fn chunks(bytes: &[u8]) -> std::result::Result<(&[u8], Option<&[u8]>), String> {
-    let word = |at: usize| {
-        bytes
-            .get(at..at + 4)
-            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
-    };
-    if bytes.get(..4) != Some(b"glTF") {
-        return Err("keeping the character's meshes needs a binary glTF (.glb)".into());
-    }
-    let json_len = word(12).ok_or("truncated GLB")?;
-    let json = bytes
-        .get(20..20 + json_len)
-        .ok_or("truncated GLB JSON chunk")?;
-    let bin_at = 20 + json_len;
-    let bin = match word(bin_at) {
-        Some(len) => Some(
-            bytes
-                .get(bin_at + 8..bin_at + 8 + len)
-                .ok_or("truncated GLB BIN chunk")?,
-        ),
-        None => None,
-    };
-    Ok((json, bin))
+/// How a motion is written into a character's file.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WriteOptions<'a> {
+    /// Keep the file's own animations (after the new one, which is the
+    /// first), rather than remove them with their data.
+    pub keep_animations: bool,
+    /// Mark the animation as a loop (a walk cycle's N + 1 keys, its
+    /// `extras` as [`crate::gltf_writer::LoopInfo`] writes them).
+    pub loop_info: Option<&'a LoopInfo>,
 }
 
 /// Writes `motion` (on the skeleton of `character`'s skin `skin`, as
 /// [`crate::character::read_character`] read it) into a copy of
-/// `character` at `out`, atomically.
+/// `character` at `out` (a `.glb`), atomically; the file's own animations
+/// removed.
 pub fn write(character: &Path, skin: Option<usize>, motion: &Motion, out: &Path) -> Result<()> {
-    write_with(character, skin, motion, None, out)
+    write_with_options(character, skin, motion, &WriteOptions::default(), out)
 }
 
-/// [`write`], the animation marked as a loop when `loop_info` is given (a
-/// walk cycle's N + 1 keys, its `extras` as
-/// [`crate::gltf_writer::LoopInfo`] writes them).
+/// [`write`], the animation marked as a loop when `loop_info` is given.
 pub fn write_with(
     character: &Path,
     skin: Option<usize>,
     motion: &Motion,
     loop_info: Option<&LoopInfo>,
+    out: &Path,
+) -> Result<()> {
+    let options = WriteOptions {
+        loop_info,
+        ..Default::default()
+    };
+    write_with_options(character, skin, motion, &options, out)
+}
+
+/// [`write`] as `options` say.
+pub fn write_with_options(
+    character: &Path,
+    skin: Option<usize>,
+    motion: &Motion,
+    options: &WriteOptions<'_>,
     out: &Path,
 ) -> Result<()> {
     let bytes = std::fs::read(character).map_err(|source| Error::Io {
@@ -79,23 +82,25 @@ pub fn write_with(
             "the motion is not on this character's skeleton",
         ));
     }
-    let (json_bytes, bin) = chunks(&bytes).map_err(|m| bad(character, m))?;
-    let mut root: Value =
-        serde_json::from_slice(json_bytes).map_err(|e| bad(character, e.to_string()))?;
-    let mut bin: Vec<u8> = bin.map(<[u8]>::to_vec).unwrap_or_default();
-    let has_bin_buffer = root["buffers"]
-        .as_array()
-        .and_then(|b| b.first())
-        .is_some_and(|b| b.get("uri").is_none());
-    if !has_bin_buffer {
-        if root["buffers"].as_array().is_some_and(|b| !b.is_empty()) {
-            return Err(bad(
-                character,
-                "its first buffer is not the GLB's binary chunk; not supported",
-            ));
-        }
-        root["buffers"] = json!([{"byteLength": 0}]);
+    let mut pack = Pack::read(character)?;
+    let old_animations = match pack.root.as_object_mut() {
+        Some(obj) => obj.remove("animations"),
+        None => return Err(bad(character, "the glTF JSON is not an object")),
+    };
+    // What the old animations alone used goes now; kept ones come back
+    // after the new one.
+    pack.drop_unused();
+    let kept: Vec<Value> = match (options.keep_animations, old_animations) {
+        (true, Some(Value::Array(list))) => list,
+        _ => Vec::new(),
+    };
+    if !kept.is_empty() {
+        pack.root["animations"] = Value::Array(kept.clone());
+        pack.drop_unused();
     }
+    let kept = pack.root["animations"].as_array().cloned().unwrap_or_default();
+    let root = &mut pack.root;
+    let bin = &mut pack.bin;
 
     let (scale, above_rot, _) = rig.above.to_scale_rotation_translation();
     let above_inv = rig.above.inverse();
@@ -205,26 +210,14 @@ pub fn write_with(
             None => root[key] = Value::Array(items),
         }
     }
-    root["buffers"][0]["byteLength"] = json!(bin.len());
     let mut animation = json!({"name": motion.name(), "samplers": samplers, "channels": channels});
-    if let Some(info) = loop_info {
+    if let Some(info) = options.loop_info {
         animation["extras"] = info.value();
     }
-    root["animations"] = json!([animation]);
-    let json = serde_json::to_vec(&root)?;
-    let json_len = json.len().next_multiple_of(4);
-    let total = 12 + 8 + json_len + 8 + bin.len();
-    let mut glb = Vec::with_capacity(total);
-    glb.extend_from_slice(b"glTF");
-    glb.extend_from_slice(&2u32.to_le_bytes());
-    glb.extend_from_slice(&(total as u32).to_le_bytes());
-    glb.extend_from_slice(&(json_len as u32).to_le_bytes());
-    glb.extend_from_slice(b"JSON");
-    glb.extend_from_slice(&json);
-    glb.resize(20 + json_len, b' ');
-    glb.extend_from_slice(&(bin.len() as u32).to_le_bytes());
-    glb.extend_from_slice(b"BIN\0");
-    glb.extend_from_slice(&bin);
+    let mut animations = vec![animation];
+    animations.extend(kept);
+    pack.root["animations"] = Value::Array(animations);
+    let glb = pack.to_glb()?;
     atomic::write(out, &glb)?;
     Ok(())
 }

@@ -336,3 +336,89 @@ fn add_primitive(
     }
     Ok(())
 }
+
+/// How far above a foot's lowest vertex at rest (metres) a vertex still
+/// counts as the sole ([`sole_points`]).
+const SOLE_BAND_M: f32 = 0.01;
+
+/// Per foot (left, right): the vertices of `mesh` that carry the foot
+/// (their heaviest bone a joint of the foot's subtree, the toes' too) and
+/// lie lowest at rest: the lowest one and the sole's ends front, back, left
+/// and right (within [`SOLE_BAND_M`] of it), each as a joint (the foot, or
+/// the toes for a vertex on them) and a point in its frame. These stay
+/// above the ground when the character walks
+/// ([`fingerwalk_core::retarget::Character::with_sole_points`]).
+pub fn sole_points(mesh: &SkinnedMesh, character: &Character) -> [Vec<(usize, Vec3)>; 2] {
+    use fingerwalk_core::retarget::Humanoid;
+    let sk = character.skeleton();
+    let rest = character.rest_world();
+    let below = |j: usize, top: usize| {
+        let mut k = Some(j);
+        while let Some(i) = k {
+            if i == top {
+                return true;
+            }
+            k = sk.parent(i);
+        }
+        false
+    };
+    let toes_bone = [Humanoid::LeftToes, Humanoid::RightToes];
+    [0, 1].map(|k| {
+        let Some(foot) = character.map().get(Humanoid::FEET[k]) else {
+            return Vec::new();
+        };
+        let toes = character.map().get(toes_bone[k]);
+        // (carrying joint, point in its frame, point at rest)
+        let mut points: Vec<(usize, Vec3, Vec3)> = Vec::new();
+        let m = &mesh.mesh;
+        for (v, (joints, weights)) in m.positions.iter().zip(m.joints.iter().zip(&m.weights)) {
+            let Some((slot, _)) = joints
+                .iter()
+                .zip(weights)
+                .max_by(|a, b| a.1.total_cmp(b.1))
+            else {
+                continue;
+            };
+            let Some(bone) = mesh.palette.get(*slot as usize) else {
+                continue;
+            };
+            let j = bone.joint;
+            if j >= rest.len() || !below(j, foot) {
+                continue;
+            }
+            let carrier = match toes {
+                Some(t) if below(j, t) => t,
+                _ => foot,
+            };
+            let at_rest = rest[j].to_mat4() * bone.joint_from_mesh;
+            let p = at_rest.transform_point3(*v);
+            if !p.is_finite() {
+                continue;
+            }
+            points.push((carrier, rest[carrier].inverse().transform_point(p), p));
+        }
+        let Some(lowest) = points.iter().map(|p| p.2.y).reduce(f32::min) else {
+            return Vec::new();
+        };
+        let sole: Vec<&(usize, Vec3, Vec3)> =
+            points.iter().filter(|p| p.2.y <= lowest + SOLE_BAND_M).collect();
+        let pick = |key: &dyn Fn(&Vec3) -> f32| {
+            sole.iter()
+                .max_by(|a, b| key(&a.2).total_cmp(&key(&b.2)))
+                .map(|p| (p.0, p.1))
+        };
+        let mut out: Vec<(usize, Vec3)> = [
+            pick(&|p| -p.y),
+            pick(&|p| p.z),
+            pick(&|p| -p.z),
+            pick(&|p| p.x),
+            pick(&|p| -p.x),
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
+        out.dedup();
+        out
+    })
+}
+

@@ -17,6 +17,7 @@ pub mod body;
 pub mod character;
 pub mod character_glb;
 pub mod character_mesh;
+pub mod character_pack;
 pub mod cycle;
 mod error;
 pub mod export;

@@ -190,10 +190,18 @@ pub fn dataset_train_dir(test: &str) -> Option<PathBuf> {
 /// `FINGERWALK_DATA` or `../shared/data`; `None` (a [`skip`] naming
 /// `test`, a failure when [`REQUIRE_DATA_ENV`] is `1`) when it is absent.
 pub fn robot_expressive(test: &str) -> Option<PathBuf> {
+    character_file(test, "RobotExpressive.glb")
+}
+
+/// A free test character `characters/RELATIVE` under `FINGERWALK_DATA` or
+/// `../shared/data` (RobotExpressive, the Quaternius humanoids); `None` (a
+/// [`skip`] naming `test`, a failure when [`REQUIRE_DATA_ENV`] is `1`)
+/// when it is absent.
+pub fn character_file(test: &str, relative: &str) -> Option<PathBuf> {
     let base = std::env::var_os("FINGERWALK_DATA")
         .map(PathBuf::from)
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/data"));
-    let path = base.join("characters/RobotExpressive.glb");
+    let path = base.join("characters").join(relative);
     if path.is_file() {
         Some(path)
     } else {

@@ -200,6 +200,13 @@ fn character_outputs(test: &str) -> Vec<CharacterOutput> {
         };
         characters.push((robot, Some(0), options));
     }
+    // A .gltf with its .bin and textures beside it, written as one .glb.
+    if let Some(hero) = fingerwalk_tests::character_file(
+        test,
+        "quaternius-superhero/gltf/Superhero_Male_FullBody.gltf",
+    ) {
+        characters.push((hero, None, CharacterOptions::default()));
+    }
     let model = Model::builtin().expect("built-in model");
     let session = fingerwalk_core::session::Session::load(&root.join("samples/walk.fwalk.json"))
         .expect("sample session");
@@ -218,8 +225,12 @@ fn character_outputs(test: &str) -> Vec<CharacterOutput> {
             let glb = dir.join(format!("walk_on_{stem}.glb"));
             fingerwalk_exporters::character_glb::write(&path, skin, &motion, &glb)
                 .expect("write the walk into the character");
-            let (json, _) =
-                fingerwalk_tests::character_rig::glb_chunks(&std::fs::read(&path).expect("read"));
+            let bytes = std::fs::read(&path).expect("read");
+            let json: serde_json::Value = if bytes.starts_with(b"glTF") {
+                fingerwalk_tests::character_rig::glb_chunks(&bytes).0
+            } else {
+                serde_json::from_slice(&bytes).expect("glTF JSON")
+            };
             let nodes = json["nodes"].as_array().expect("nodes");
             let joint = |n: &serde_json::Value| {
                 n["name"]
@@ -444,6 +455,14 @@ fn gltf_validator_passes_the_walk_on_a_character() {
             .lines()
             .filter(|l| l.trim_start().starts_with("warning:"))
             .collect();
+        // Nothing the file carries is unused (the character's own
+        // animations went with their data).
+        assert!(
+            !run.output.contains("UNUSED_OBJECT"),
+            "{}: unused data:\n{}",
+            out.glb.display(),
+            tail(&run.output)
+        );
         let odd_rig = out.glb.ends_with("walk_on_odd_rig.glb");
         assert!(
             (odd_rig && warnings.is_empty() && run.success)

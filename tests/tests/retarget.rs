@@ -19,11 +19,16 @@ fn fixture() -> Motion {
     bvh::parse(&walking_bvh(90), "walk", ReadOptions::default()).unwrap()
 }
 
-/// A test rig: a skeleton and its rest rotations.
+/// A test rig: a skeleton and its rest rotations, made from a T-pose
+/// skeleton resting at identity (the fixture's), and what its rest is of
+/// that T-pose: per joint, the world rotation that takes the T-pose's bone
+/// onto the rig's rest bone (`swing`; a roll of a bone's frame is none, it
+/// moves nothing).
 #[derive(Clone)]
 struct Rig {
     joints: Vec<Joint>,
     rest: Vec<Quat>,
+    swing: Vec<Quat>,
 }
 
 impl Rig {
@@ -31,7 +36,134 @@ impl Rig {
         Self {
             joints: sk.joints().to_vec(),
             rest: vec![Quat::IDENTITY; sk.len()],
+            swing: vec![Quat::IDENTITY; sk.len()],
         }
+    }
+
+    fn rest_world(&self) -> Vec<fingerwalk_core::Rigid> {
+        let sk = Skeleton::new(self.joints.clone()).unwrap();
+        let offsets: Vec<Vec3> = self.joints.iter().map(|j| j.offset).collect();
+        let mut world = Vec::new();
+        sk.world_from_local(&offsets, &self.rest, &mut world);
+        world
+    }
+
+    /// Joint `j` and every joint below it.
+    fn subtree(&self, j: usize) -> Vec<usize> {
+        let mut out = vec![j];
+        let mut i = 0;
+        while i < out.len() {
+            let p = out[i];
+            out.extend((0..self.joints.len()).filter(|&c| self.joints[c].parent == Some(p)));
+            i += 1;
+        }
+        out
+    }
+
+    /// Turns the rest of joint `name` and everything below it by `s`, a
+    /// world rotation about the joint.
+    fn swung(mut self, name: &str, s: Quat) -> Self {
+        let j = self.find(name);
+        let world = self.rest_world();
+        let parent = self.joints[j]
+            .parent
+            .map_or(Quat::IDENTITY, |p| world[p].rotation);
+        self.rest[j] = (parent.conjugate() * s * parent * self.rest[j]).normalize();
+        for d in self.subtree(j) {
+            self.swing[d] = (s * self.swing[d]).normalize();
+        }
+        self
+    }
+
+    /// The neck and the head rolled 90 degrees about the vertical at rest
+    /// (their frames only: nothing moves).
+    fn rolled_neck_and_head(mut self) -> Self {
+        for (name, angle) in [("Neck", 90f32), ("Head", -90f32)] {
+            let j = self.find(name);
+            let world = self.rest_world();
+            // About the bone, in the joint's own frame.
+            let axis = world[j].rotation.conjugate() * Vec3::Y;
+            self.reframe(j, Quat::from_axis_angle(axis, angle.to_radians()));
+        }
+        self
+    }
+
+    /// A rest that is no T-pose: the spine bent forward, the neck leaning
+    /// to the side, the arms hanging forward and down, the legs apart, the
+    /// knees bent, the whole rig facing -X.
+    fn slouched(self) -> Self {
+        let deg = |d: f32| d.to_radians();
+        self.swung("Spine", Quat::from_rotation_x(deg(15.0)))
+            .swung("Neck", Quat::from_rotation_z(deg(12.0)))
+            .swung(
+                "UpperArm_L",
+                Quat::from_rotation_y(deg(-20.0)) * Quat::from_rotation_z(deg(-60.0)),
+            )
+            .swung(
+                "UpperArm_R",
+                Quat::from_rotation_y(deg(20.0)) * Quat::from_rotation_z(deg(60.0)),
+            )
+            .swung("LowerArm_L", Quat::from_rotation_y(deg(-25.0)))
+            .swung("LowerArm_R", Quat::from_rotation_y(deg(25.0)))
+            .swung("UpperLeg_L", Quat::from_rotation_z(deg(8.0)))
+            .swung("UpperLeg_R", Quat::from_rotation_z(deg(-8.0)))
+            .swung("LowerLeg_L", Quat::from_rotation_x(deg(20.0)))
+            .swung("LowerLeg_R", Quat::from_rotation_x(deg(20.0)))
+            .swung("joint_Root", Quat::from_rotation_y(deg(-90.0)))
+    }
+
+    /// The rig in the dataset's own form: every rest rotation the identity
+    /// and every bone along its joint's +X (the rest pose a line of bones,
+    /// no T-pose), the frames as the dataset's: the hips' and the legs' +Z
+    /// forward, the spine's, neck's, head's and arms' +Y forward, the feet's
+    /// +Z up. A child-less joint takes its parent's frame.
+    fn in_dataset_form(self) -> Self {
+        let world = self.rest_world();
+        let n = self.joints.len();
+        let name = |j: usize| self.joints[j].name.as_str();
+        let frame = |x: Vec3, second: Vec3, second_is_y: bool| {
+            let x = x.normalize();
+            let b = (second - x * second.dot(x)).normalize();
+            let m = if second_is_y {
+                glam::Mat3::from_cols(x, b, x.cross(b))
+            } else {
+                glam::Mat3::from_cols(x, b.cross(x), b)
+            };
+            Quat::from_mat3(&m).normalize()
+        };
+        // Each joint's T-pose world frame.
+        let mut f = vec![Quat::IDENTITY; n];
+        for j in 0..n {
+            let child = (0..n).find(|&c| self.joints[c].parent == Some(j) && {
+                let nm = name(c);
+                !nm.starts_with("UpperLeg") && !nm.starts_with("UpperArm")
+            });
+            let Some(c) = child else {
+                f[j] = self.joints[j].parent.map_or(Quat::IDENTITY, |p| f[p]);
+                continue;
+            };
+            let dir = world[c].translation - world[j].translation;
+            let nm = name(j);
+            f[j] = if nm.starts_with("Foot") {
+                frame(dir, Vec3::Y, false)
+            } else if nm == "Hips" || nm.contains("Leg") {
+                frame(dir, Vec3::Z, false)
+            } else if nm == "joint_Root" {
+                Quat::IDENTITY
+            } else {
+                frame(dir, Vec3::Z, true)
+            };
+        }
+        let mut out = self.clone();
+        for j in 0..n {
+            if let Some(p) = self.joints[j].parent {
+                out.joints[j].offset =
+                    f[p].conjugate() * (world[j].translation - world[p].translation);
+            }
+            out.rest[j] = Quat::IDENTITY;
+            out.swing[j] = (f[j].conjugate() * self.swing[j]).normalize();
+        }
+        out
     }
 
     fn find(&self, name: &str) -> usize {
@@ -83,12 +215,9 @@ impl Rig {
     }
 
     /// Arms 45 degrees down from the T-pose (an A-pose), by rest rotations.
-    fn a_pose(mut self) -> Self {
-        for (name, sign) in [("UpperArm_L", -1.0f32), ("UpperArm_R", 1.0)] {
-            let j = self.find(name);
-            self.rest[j] = Quat::from_rotation_z(sign * 45f32.to_radians()) * self.rest[j];
-        }
-        self
+    fn a_pose(self) -> Self {
+        self.swung("UpperArm_L", Quat::from_rotation_z(-45f32.to_radians()))
+            .swung("UpperArm_R", Quat::from_rotation_z(45f32.to_radians()))
     }
 
     /// The feet moved under the root joint, where they are at rest (an
@@ -328,6 +457,39 @@ fn missing_bones_are_named() {
     assert!(e.to_string().starts_with("robot.map.json: "), "{e}");
 }
 
+/// The largest `|height(f, k)|` (the target ankle's height above its rest
+/// height, frame `f`, foot `k`) over the contact frames where the source's
+/// foot stands flat: its ankle within 5 mm of its flat height (the median
+/// over its contacts).
+fn flat_ankle_error(
+    src: &Motion,
+    source: &Character,
+    contacts: &[Vec<bool>; 2],
+    height: impl Fn(usize, usize) -> f32,
+) -> f32 {
+    let p = src.world_positions();
+    let nj = src.skeleton().len();
+    let mut worst = 0f32;
+    for k in 0..2 {
+        let ankle = source.map().get(Humanoid::FEET[k]).unwrap();
+        let mut planted: Vec<f32> = (0..src.frame_count())
+            .filter(|&f| contacts[k][f])
+            .map(|f| p[f * nj + ankle].y)
+            .collect();
+        planted.sort_by(f32::total_cmp);
+        let flat = planted[planted.len() / 2];
+        let mut checked = 0;
+        for f in 0..src.frame_count() {
+            if contacts[k][f] && (p[f * nj + ankle].y - flat).abs() < 0.005 {
+                worst = worst.max(height(f, k).abs());
+                checked += 1;
+            }
+        }
+        assert!(checked * 2 > planted.len(), "foot {k}: {checked} flat frames of {}", planted.len());
+    }
+    worst
+}
+
 /// A synthesized walk from the sample session, and its contacts.
 fn synthesized_walk() -> (Motion, [Vec<bool>; 2]) {
     let model = Model::builtin().unwrap();
@@ -387,19 +549,15 @@ fn planted_feet_stay_planted_at_the_targets_ankle_height() {
         let target = rig.character();
         let out = retarget(&src, &source, &target, &options).unwrap();
         let ratio = target.hip_height() / source.hip_height();
-        // Height: every contact frame's ankle at the rest ankle height.
+        // Height: every contact frame whose source foot stands flat (its
+        // ankle within 5 mm of its flat height) has the ankle at the
+        // rest ankle height.
         let p = out.world_positions();
         let nj = out.skeleton().len();
         let rest = target.rest_ankle_heights();
-        let mut worst = 0f32;
-        for k in 0..2 {
-            for (f, &down) in contacts[k].iter().enumerate() {
-                if down {
-                    let y = p[f * nj + feet(&target)[k]].y;
-                    worst = worst.max((y - rest[k]).abs());
-                }
-            }
-        }
+        let worst = flat_ankle_error(&src, &source, &contacts, |f, k| {
+            p[f * nj + feet(&target)[k]].y - rest[k]
+        });
         assert!(
             worst < 0.005,
             "{what}: a planted ankle is {worst} m off its rest height"
@@ -581,17 +739,14 @@ fn a_synthesized_walk_on_robot_expressive() {
             y(Humanoid::Head) > y(Humanoid::Hips) + 0.1 * ratio,
             "frame {f}"
         );
-        for (k, foot) in Humanoid::FEET.into_iter().enumerate() {
+        for foot in Humanoid::FEET {
             assert!(y(Humanoid::Hips) > y(foot) + 0.3 * ratio, "frame {f}");
-            if contacts[k][f] {
-                let d = (y(foot) - rest[k]).abs();
-                assert!(
-                    d < 0.005,
-                    "frame {f}: planted ankle {d} m off its rest height"
-                );
-            }
         }
     }
+    let d = flat_ankle_error(&src, &source, &contacts, |f, k| {
+        p[f * nj + j(Humanoid::FEET[k])].y - rest[k]
+    });
+    assert!(d < 0.005, "a planted ankle {d} m off its rest height");
     let deg = worst_direction_deg(
         &src,
         source.map(),
@@ -824,4 +979,713 @@ fn robot_expressive_meshes_walk_along() {
         &["Torso", "Torso_2", "Torso_3", "Body"],
     );
     assert!(travel > 2.0, "the hips travel only {travel} m");
+}
+
+const FEET_AND_TOES: [Humanoid; 4] = [
+    Humanoid::LeftFoot,
+    Humanoid::RightFoot,
+    Humanoid::LeftToes,
+    Humanoid::RightToes,
+];
+
+/// The angle between two rotations, degrees.
+fn angle_deg(a: Quat, b: Quat) -> f32 {
+    let w = (a.conjugate() * b).normalize().w.abs().min(1.0);
+    2.0 * w.acos().to_degrees()
+}
+
+/// The largest angle (degrees) over every frame and every humanoid bone
+/// both rigs have between the target bone's world rotation away from its
+/// rest, taken back to the T-pose by the rig's `swing`, and the source
+/// bone's (the source rests in the T-pose), and the bone where it is.
+fn worst_rotation_deg(
+    src: &Motion,
+    source: &Character,
+    out: &Motion,
+    target: &Character,
+    rig: &Rig,
+    skip: &[Humanoid],
+) -> (f32, Humanoid) {
+    let (mut ws, mut wt) = (Vec::new(), Vec::new());
+    let mut worst = (0f32, Humanoid::Hips);
+    for f in 0..src.frame_count() {
+        src.world_transforms(f, &mut ws);
+        out.world_transforms(f, &mut wt);
+        for bone in Humanoid::ALL {
+            let (Some(js), Some(jt)) = (source.map().get(bone), target.map().get(bone)) else {
+                continue;
+            };
+            if skip.contains(&bone) {
+                continue;
+            }
+            let s = ws[js].rotation * source.rest_world()[js].rotation.conjugate();
+            let t = wt[jt].rotation * target.rest_world()[jt].rotation.conjugate() * rig.swing[jt];
+            let deg = angle_deg(s, t);
+            if deg > worst.0 {
+                worst = (deg, bone);
+            }
+        }
+    }
+    worst
+}
+
+/// Where a rig's hips and head face: per bone, the vector in the joint's
+/// frame that points forward in a pose in which the rig faces forward
+/// (its rest, or a standing frame): the hips' side (left minus right upper
+/// leg) crossed with up.
+struct Facing {
+    hips: usize,
+    head: usize,
+    hips_local: Vec3,
+    head_local: Vec3,
+}
+
+impl Facing {
+    fn of(map: &BoneMap, world: &[fingerwalk_core::Rigid]) -> Self {
+        let j = |b: Humanoid| map.get(b).unwrap();
+        let side = world[j(Humanoid::LeftUpperLeg)].translation
+            - world[j(Humanoid::RightUpperLeg)].translation;
+        let forward = Vec3::new(side.x, 0.0, side.z).cross(Vec3::Y).normalize();
+        let (hips, head) = (j(Humanoid::Hips), j(Humanoid::Head));
+        Self {
+            hips,
+            head,
+            hips_local: world[hips].rotation.conjugate() * forward,
+            head_local: world[head].rotation.conjugate() * forward,
+        }
+    }
+
+    /// Per frame of `m`: the head's facing against the hips' (yaw about
+    /// +Y, degrees, -180 to 180).
+    fn head_against_hips(&self, m: &Motion) -> Vec<f32> {
+        let yaw = |v: Vec3| v.x.atan2(v.z).to_degrees();
+        let mut w = Vec::new();
+        (0..m.frame_count())
+            .map(|f| {
+                m.world_transforms(f, &mut w);
+                let d = yaw(w[self.head].rotation * self.head_local)
+                    - yaw(w[self.hips].rotation * self.hips_local);
+                (d + 540.0).rem_euclid(360.0) - 180.0
+            })
+            .collect()
+    }
+}
+
+/// The `q` quantile of the magnitudes of `v`.
+fn quantile_abs(v: &[f32], q: f32) -> f32 {
+    let mut a: Vec<f32> = v.iter().map(|x| x.abs()).collect();
+    a.sort_by(f32::total_cmp);
+    a[((a.len() - 1) as f32 * q).round() as usize]
+}
+
+/// Every bone of the retargeted walk turns as the source's does, its twist
+/// about itself included, not only its direction: the world rotation away
+/// from the rest, taken back to the T-pose, within 5 degrees of the
+/// source's on every frame, on T-pose, A-pose and rolled rigs, a rig with
+/// its neck and head rolled 90 degrees, one resting slouched and facing -X
+/// (no T-pose), one in the dataset's form (every bone along +X at rest),
+/// one facing -Z.
+#[test]
+fn every_bone_turns_as_the_sources_does() {
+    let src = fixture();
+    let source = Character::detect("fixture", src.skeleton().clone()).unwrap();
+    let base = Rig::of(src.skeleton());
+    let cases: Vec<(&str, Rig)> = vec![
+        ("t-pose", base.clone()),
+        ("a-pose", base.clone().a_pose()),
+        ("rolled", base.clone().rolled()),
+        ("neck and head rolled", base.clone().rolled_neck_and_head()),
+        ("slouched, facing -X", base.clone().slouched()),
+        ("slouched, rolled", base.clone().slouched().rolled()),
+        ("the dataset's form", base.clone().in_dataset_form()),
+        (
+            "facing -Z",
+            base.clone()
+                .swung("joint_Root", Quat::from_rotation_y(std::f32::consts::PI)),
+        ),
+        (
+            "everything",
+            base.clone().longer_legs().a_pose().rolled().scaled(1.3),
+        ),
+        ("detached feet", base.clone().detached_feet().rolled()),
+    ];
+    for (what, rig) in cases {
+        let target = rig.character();
+        let out = retarget(&src, &source, &target, &no_ik()).unwrap();
+        // In the dataset's form a foot rests straight along its leg, which
+        // says nothing of how it stands flat: the feet are not compared.
+        let skip = match what {
+            "the dataset's form" => &FEET_AND_TOES[..],
+            _ => &[],
+        };
+        let (deg, bone) = worst_rotation_deg(&src, &source, &out, &target, &rig, skip);
+        eprintln!("{what}: worst bone rotation {deg:.2} degrees ({bone})");
+        assert!(
+            deg < 5.0,
+            "{what}: {bone} turns {deg} degrees away from the source's"
+        );
+    }
+}
+
+/// A character file under the data folder's `characters/`; None (a skip)
+/// without it.
+fn character_at(test: &str, relative: &str) -> Option<std::path::PathBuf> {
+    fingerwalk_tests::character_file(test, relative)
+}
+
+/// The characters a user brings, read as fingerwalk reads them: the
+/// test-made rigs and those of the data folder that are there.
+fn user_characters(test: &str) -> Vec<(String, Character)> {
+    use fingerwalk_exporters::character::{CharacterOptions, read_character};
+    let base = Rig::of(fixture().skeleton());
+    let mut out: Vec<(String, Character)> = vec![
+        ("t-pose".into(), base.clone().character()),
+        ("a-pose rolled".into(), base.clone().a_pose().rolled().character()),
+        (
+            "neck and head rolled".into(),
+            base.clone().rolled_neck_and_head().character(),
+        ),
+        ("slouched, facing -X".into(), base.clone().slouched().character()),
+        (
+            "mixamo, longer legs".into(),
+            base.clone()
+                .longer_legs()
+                .renamed(Convention::Mixamo, "mixamorig:")
+                .character(),
+        ),
+    ];
+    if let Some((_, robot)) = robot_expressive(test) {
+        out.push(("RobotExpressive".into(), robot));
+    }
+    for who in ["Male", "Female"] {
+        let rel = format!("quaternius-superhero/gltf/Superhero_{who}_FullBody.gltf");
+        if let Some(path) = character_at(test, &rel) {
+            let c = read_character(&path, &CharacterOptions::default()).unwrap();
+            out.push((format!("Superhero {who}"), c));
+        }
+    }
+    out
+}
+
+/// What a user sees first: the head looks where the body goes. On every
+/// frame of a synthesized walk, the head's facing against the hips'
+/// (yaw) is the source's within 10 degrees, on every character (the
+/// dataset's neck used to face 90 degrees off: 118-121 degrees at the
+/// 99th percentile on Mixamo rigs, the robot's head 95-107).
+#[test]
+fn the_head_faces_where_the_hips_face() {
+    let (src, contacts) = synthesized_walk();
+    let source = Character::detect("model", src.skeleton().clone()).unwrap();
+    // The source rests with every bone along +X: its facing is that of
+    // its first frame, the standing pose.
+    let mut w = Vec::new();
+    src.world_transforms(0, &mut w);
+    let src_yaw = Facing::of(source.map(), &w).head_against_hips(&src);
+    let options = RetargetOptions {
+        foot_ik: true,
+        contacts: Some(contacts),
+    };
+    for (what, target) in user_characters("the_head_faces_where_the_hips_face") {
+        let out = retarget(&src, &source, &target, &options).unwrap();
+        let yaw = Facing::of(target.map(), target.rest_world()).head_against_hips(&out);
+        eprintln!(
+            "{what}: head against hips, 99th percentile {:.1} degrees (source {:.1})",
+            quantile_abs(&yaw, 0.99),
+            quantile_abs(&src_yaw, 0.99)
+        );
+        for (f, (t, s)) in yaw.iter().zip(&src_yaw).enumerate() {
+            let d = (t - s + 540.0).rem_euclid(360.0) - 180.0;
+            assert!(
+                d.abs() <= 10.0,
+                "{what}: frame {f}: the head faces {t:.1} degrees from the hips, the source's {s:.1}"
+            );
+        }
+    }
+}
+
+/// The source's limbs, seen through the canonical T-pose the rotation
+/// transfer takes them to, bend as a body's do: on the frames of a
+/// synthesized walk where a knee or an elbow is bent by more than 20
+/// degrees, the axis it bends about (upper bone x lower bone) lies along
+/// the canonical hinge carried by the upper bone's rotation away from the
+/// canonical pose (the knee's about the side, +X; the elbow's about up, the
+/// forearm bending forward from a T-pose with the palms down), within 30
+/// degrees on nine frames in ten. The dataset rests with every bone along
+/// +X, so its limbs' twist comes from the transfer's turns alone.
+#[test]
+fn the_models_knees_and_elbows_bend_about_their_hinges() {
+    use fingerwalk_core::retarget::transfer::canonical_frames;
+    let (src, _) = synthesized_walk();
+    let source = Character::detect("model", src.skeleton().clone()).unwrap();
+    let frames = canonical_frames(&source);
+    let j = |b: Humanoid| source.map().get(b).unwrap();
+    use Humanoid::*;
+    let hinges = [
+        (LeftUpperLeg, LeftLowerLeg, LeftFoot, Vec3::X),
+        (RightUpperLeg, RightLowerLeg, RightFoot, Vec3::X),
+        (LeftUpperArm, LeftLowerArm, LeftHand, Vec3::NEG_Y),
+        (RightUpperArm, RightLowerArm, RightHand, Vec3::Y),
+    ];
+    let mut w = Vec::new();
+    for (upper, lower, end, canonical) in hinges {
+        let (mut near, mut bent) = (0, 0);
+        let mut angles = Vec::new();
+        for f in 0..src.frame_count() {
+            src.world_transforms(f, &mut w);
+            let p = |b: Humanoid| w[j(b)].translation;
+            let (u, l) = ((p(lower) - p(upper)).normalize(), (p(end) - p(lower)).normalize());
+            if u.dot(l) > 20f32.to_radians().cos() {
+                continue;
+            }
+            bent += 1;
+            let geometric = u.cross(l).normalize();
+            let delta = w[j(upper)].rotation * frames[upper.index()].conjugate();
+            let predicted = delta * canonical;
+            let a = geometric.dot(predicted).clamp(-1.0, 1.0).acos().to_degrees();
+            angles.push(a);
+            if a < 30.0 {
+                near += 1;
+            }
+        }
+        angles.sort_by(f32::total_cmp);
+        eprintln!(
+            "{upper}: {near} of {bent} bent frames within 30 degrees of the hinge (median {:.1})",
+            angles.get(angles.len() / 2).copied().unwrap_or(f32::NAN)
+        );
+        assert!(bent >= 10, "{upper}: bent on {bent} frames only");
+        assert!(
+            near * 10 >= bent * 9,
+            "{upper}: bends about its canonical hinge on {near} of {bent} frames"
+        );
+    }
+}
+
+/// The points of a character's foot a user sees touch the ground, per
+/// frame of `m` (on its skeleton): the ankle, the toes and the toes' end
+/// (a joint below them or their end site) where it has them, and every
+/// vertex of its mesh that the foot carries (skinned, the heaviest bone a
+/// joint of the foot's subtree), left then right.
+struct FootPoints {
+    /// Per foot: joints, and points in their frames.
+    joints: [Vec<(usize, Vec3)>; 2],
+    /// Per foot: skinned vertices (bones, weights, position in the mesh).
+    vertices: [Vec<([(usize, glam::Mat4); 4], [f32; 4], Vec3)>; 2],
+    /// Per foot: the point at the front of the foot (the toes, else the
+    /// foot's vertex farthest forward at rest), as a joint and a point.
+    toe: [(usize, Vec3); 2],
+}
+
+impl FootPoints {
+    fn of(c: &Character, mesh: Option<&fingerwalk_exporters::render::SkinnedMesh>) -> Self {
+        let sk = c.skeleton();
+        let below = |j: usize, top: usize| {
+            let mut k = Some(j);
+            while let Some(i) = k {
+                if i == top {
+                    return true;
+                }
+                k = sk.parent(i);
+            }
+            false
+        };
+        let toes_bone = [Humanoid::LeftToes, Humanoid::RightToes];
+        let rest = c.rest_world();
+        let mut joints = [Vec::new(), Vec::new()];
+        let mut vertices = [Vec::new(), Vec::new()];
+        let mut toe = [(0, Vec3::ZERO); 2];
+        for k in 0..2 {
+            let foot = c.map().get(Humanoid::FEET[k]).unwrap();
+            joints[k].push((foot, Vec3::ZERO));
+            toe[k] = (foot, Vec3::ZERO);
+            if let Some(t) = c.map().get(toes_bone[k]) {
+                joints[k].push((t, Vec3::ZERO));
+                toe[k] = (t, Vec3::ZERO);
+                let end = sk.children(t).next().map(|e| sk.joint(e).offset).or(sk.joint(t).end_site);
+                if let Some(e) = end {
+                    joints[k].push((t, e));
+                }
+            }
+            let Some(mesh) = mesh else { continue };
+            let m = &mesh.mesh;
+            let mut front = (f32::NEG_INFINITY, None);
+            for (v, (js, ws)) in m.positions.iter().zip(m.joints.iter().zip(&m.weights)) {
+                let heaviest = (0..4).max_by(|&a, &b| ws[a].total_cmp(&ws[b])).unwrap();
+                let bone = mesh.palette[js[heaviest] as usize];
+                if !below(bone.joint, foot) {
+                    continue;
+                }
+                let bones = [0, 1, 2, 3].map(|i| {
+                    let b = mesh.palette[js[i] as usize];
+                    (b.joint, b.joint_from_mesh)
+                });
+                vertices[k].push((bones, *ws, *v));
+                let at_rest = (rest[bone.joint].to_mat4() * bone.joint_from_mesh).transform_point3(*v);
+                if c.map().get(toes_bone[k]).is_none() && at_rest.z > front.0 {
+                    let local = rest[foot].inverse().transform_point(at_rest);
+                    front = (at_rest.z, Some((foot, local)));
+                }
+            }
+            if let (_, Some(t)) = front {
+                toe[k] = t;
+            }
+        }
+        Self { joints, vertices, toe }
+    }
+
+    /// The lowest point of foot `k` on a frame with world transforms `w`.
+    fn lowest(&self, k: usize, w: &[fingerwalk_core::Rigid]) -> f32 {
+        let joints = self.joints[k].iter().map(|&(j, p)| w[j].transform_point(p).y);
+        let vertices = self.vertices[k].iter().map(|(bones, ws, v)| {
+            bones
+                .iter()
+                .zip(ws)
+                .filter(|(_, wt)| **wt > 0.0)
+                .map(|((j, m), wt)| (w[*j].to_mat4() * *m).transform_point3(*v).y * wt)
+                .sum::<f32>()
+        });
+        joints.chain(vertices).fold(f32::INFINITY, f32::min)
+    }
+}
+
+/// Toe sliding (metres a frame): each frame's horizontal move of each
+/// foot's front (`toe`: a joint and a point in its frame) weighted by how
+/// near it is to the ground: 1 on it (its own 5th-percentile height over
+/// the take), 0 from 2.5 cm above.
+fn toe_sliding(m: &Motion, toe: [(usize, Vec3); 2]) -> f32 {
+    let mut w = Vec::new();
+    let n = m.frame_count();
+    let (mut slide, mut weight) = (0f32, 0f32);
+    for (j, p) in toe {
+        let at: Vec<Vec3> = (0..n)
+            .map(|f| {
+                m.world_transforms(f, &mut w);
+                w[j].transform_point(p)
+            })
+            .collect();
+        let mut heights: Vec<f32> = at.iter().map(|p| p.y).collect();
+        heights.sort_by(f32::total_cmp);
+        let ground = heights[n / 20];
+        for f in 1..n {
+            let h = at[f].y.max(at[f - 1].y) - ground;
+            let k = (1.0 - h / 0.025).clamp(0.0, 1.0);
+            let d = at[f] - at[f - 1];
+            slide += k * Vec3::new(d.x, 0.0, d.z).length();
+            weight += k;
+        }
+    }
+    slide / weight.max(1e-6)
+}
+
+/// The mesh a character file has (None for the test-made rigs).
+fn mesh_of(
+    what: &str,
+    c: &Character,
+    test: &str,
+) -> Option<fingerwalk_exporters::render::SkinnedMesh> {
+    use fingerwalk_exporters::character::CharacterOptions;
+    let (path, options) = match what {
+        "RobotExpressive" => {
+            let map = fingerwalk_tests::workspace_root().join("samples/robot_expressive.map.json");
+            (fingerwalk_tests::robot_expressive(test)?, Some(map))
+        }
+        w if w.starts_with("Superhero ") => {
+            let who = &w["Superhero ".len()..];
+            let rel = format!("quaternius-superhero/gltf/Superhero_{who}_FullBody.gltf");
+            (character_at(test, &rel)?, None)
+        }
+        _ => return None,
+    };
+    let options = CharacterOptions {
+        map: options.as_deref(),
+        skin: Some(0),
+    };
+    Some(fingerwalk_exporters::character_mesh::read_meshes(&path, &options, c).unwrap())
+}
+
+/// The feet on the ground, every frame, as a user sees them: on every
+/// character, no point of a foot (ankle, toes, toes' end, a vertex of the
+/// foot's mesh) below the ground by more than 1 cm on any frame; the
+/// ankle never lower above the ground than the source's, scaled (the heel
+/// strike and the toe-off keep their height), the toes in the swing no
+/// lower than the source's, scaled; each foot's rotation the source's
+/// (its pitch at the heel strike and the toe-off) within 3 degrees; and
+/// the toes slide no more than 1.5 times the built-in body's on the same
+/// take (scaled).
+#[test]
+fn the_feet_stay_on_the_ground_on_every_frame() {
+    use fingerwalk_core::retarget::transfer::canonical_frames;
+    let test = "the_feet_stay_on_the_ground_on_every_frame";
+    let (src, contacts) = synthesized_walk();
+    let source = Character::detect("model", src.skeleton().clone()).unwrap();
+    let options = RetargetOptions {
+        foot_ik: true,
+        contacts: Some(contacts.clone()),
+    };
+    let src_points = FootPoints::of(&source, None);
+    let src_slide = toe_sliding(&src, src_points.toe);
+    let n = src.frame_count();
+    let (mut ws, mut wt) = (Vec::new(), Vec::new());
+    let frames_s = canonical_frames(&source);
+    for (what, target) in user_characters(test) {
+        let out = retarget(&src, &source, &target, &options).unwrap();
+        let mesh = mesh_of(&what, &target, test);
+        let points = FootPoints::of(&target, mesh.as_ref());
+        let scale = target.hip_height() / source.hip_height();
+        let frames_t = canonical_frames(&target);
+        let rest_ankle = target.rest_ankle_heights();
+        let mut lowest = f32::INFINITY;
+        let mut worst_pitch = 0f32;
+        let mut worst_ankle = f32::INFINITY;
+        let mut worst_toe = f32::INFINITY;
+        for k in 0..2 {
+            let foot = Humanoid::FEET[k];
+            let (js, jt) = (source.map().get(foot).unwrap(), target.map().get(foot).unwrap());
+            let toes = [Humanoid::LeftToes, Humanoid::RightToes][k];
+            let toes_pair = source.map().get(toes).zip(target.map().get(toes));
+            let heights = |m: &Motion, j: usize| {
+                let mut w = Vec::new();
+                (0..n)
+                    .map(|f| {
+                        m.world_transforms(f, &mut w);
+                        w[j].translation.y
+                    })
+                    .collect::<Vec<f32>>()
+            };
+            let flat = |h: &[f32]| {
+                let mut v: Vec<f32> =
+                    h.iter().zip(&contacts[k]).filter(|p| *p.1).map(|p| *p.0).collect();
+                v.sort_by(f32::total_cmp);
+                v[v.len() / 2]
+            };
+            let src_ankle = heights(&src, js);
+            let src_flat = flat(&src_ankle);
+            for f in 0..n {
+                src.world_transforms(f, &mut ws);
+                out.world_transforms(f, &mut wt);
+                lowest = lowest.min(points.lowest(k, &wt));
+                let ds = ws[js].rotation * frames_s[foot.index()].conjugate();
+                let dt = wt[jt].rotation * frames_t[foot.index()].conjugate();
+                worst_pitch = worst_pitch.max(angle_deg(ds, dt));
+                let lift = wt[jt].translation.y - rest_ankle[k];
+                worst_ankle = worst_ankle.min(lift - (src_ankle[f] - src_flat) * scale);
+                if let Some((ts, tt)) = toes_pair
+                    && !contacts[k][f]
+                {
+                    let rest_toe = target.rest_world()[tt].translation.y;
+                    let src_toes = heights(&src, ts);
+                    let s = (src_toes[f] - flat(&src_toes)).max(0.0) * scale;
+                    worst_toe = worst_toe.min(wt[tt].translation.y - rest_toe - s);
+                }
+            }
+        }
+        let slide = toe_sliding(&out, points.toe) / scale;
+        eprintln!(
+            "{what}: lowest foot point {:.1} cm, ankle {:.1} cm and swing toes {:.1} cm against the source's scaled at worst, foot rotation {worst_pitch:.1} degrees off, toe sliding {:.3} cm/frame scaled (built-in body {:.3}, {:.2}x)",
+            lowest * 100.0,
+            worst_ankle * 100.0,
+            worst_toe * 100.0,
+            slide * 100.0,
+            src_slide * 100.0,
+            slide / src_slide
+        );
+        assert!(lowest >= -0.01, "{what}: a foot point {lowest} m below the ground");
+        assert!(worst_ankle >= -0.005, "{what}: an ankle {worst_ankle} m lower than the source's, scaled");
+        assert!(worst_toe >= -0.005, "{what}: swing toes {worst_toe} m lower than the source's, scaled");
+        assert!(worst_pitch < 3.0, "{what}: a foot turned {worst_pitch} degrees off the source's");
+        assert!(slide <= src_slide * 1.5, "{what}: toes slide {slide} m/frame (scaled), the built-in body's {src_slide}");
+    }
+}
+
+/// The accessors and buffer views of a `.glb` that nothing in it uses
+/// (a mesh, a skin, an animation, an image), by index.
+fn unused_data(glb: &std::path::Path) -> (Vec<usize>, Vec<usize>) {
+    let gltf = gltf::Gltf::open(glb).unwrap();
+    let doc = &gltf.document;
+    let mut acc = vec![false; doc.accessors().count()];
+    for mesh in doc.meshes() {
+        for p in mesh.primitives() {
+            for (_, a) in p.attributes() {
+                acc[a.index()] = true;
+            }
+            if let Some(a) = p.indices() {
+                acc[a.index()] = true;
+            }
+            for t in p.morph_targets() {
+                for a in [t.positions(), t.normals(), t.tangents()].into_iter().flatten() {
+                    acc[a.index()] = true;
+                }
+            }
+        }
+    }
+    for skin in doc.skins() {
+        if let Some(a) = skin.inverse_bind_matrices() {
+            acc[a.index()] = true;
+        }
+    }
+    for anim in doc.animations() {
+        for s in anim.samplers() {
+            acc[s.input().index()] = true;
+            acc[s.output().index()] = true;
+        }
+    }
+    let mut views = vec![false; doc.views().count()];
+    for a in doc.accessors() {
+        if let Some(v) = a.view() {
+            views[v.index()] = true;
+        }
+        if let Some(s) = a.sparse() {
+            views[s.indices().view().index()] = true;
+            views[s.values().view().index()] = true;
+        }
+    }
+    for image in doc.images() {
+        if let gltf::image::Source::View { view, .. } = image.source() {
+            views[view.index()] = true;
+        }
+    }
+    let unused = |v: &[bool]| (0..v.len()).filter(|&i| !v[i]).collect::<Vec<_>>();
+    (unused(&acc), unused(&views))
+}
+
+/// A `.gltf` character (its `.bin` and textures beside it, as Godot and
+/// Unreal packs ship them) written as one `.glb`: its meshes, skins,
+/// materials, textures and images all there, the images' bytes embedded
+/// (no file named), one buffer, and nothing unused; fingerwalk and the
+/// `gltf` crate read it back, the images decode. Skips without the data.
+#[test]
+fn a_gltf_character_keeps_its_meshes_and_textures_in_one_glb() {
+    use fingerwalk_exporters::character::{CharacterOptions, read_character};
+    let test = "a_gltf_character_keeps_its_meshes_and_textures_in_one_glb";
+    let Some(path) = character_at(test, "quaternius-superhero/gltf/Superhero_Male_FullBody.gltf")
+    else {
+        return;
+    };
+    let target = read_character(&path, &CharacterOptions::default()).unwrap();
+    let (src, contacts) = synthesized_walk();
+    let source = Character::detect("model", src.skeleton().clone()).unwrap();
+    let options = RetargetOptions {
+        foot_ik: true,
+        contacts: Some(contacts),
+    };
+    let out = retarget(&src, &source, &target, &options).unwrap();
+    let dir = fingerwalk_tests::scratch_dir("retarget-gltf-character");
+    let glb = dir.join("superhero_walk.glb");
+    fingerwalk_exporters::character_glb::write(&path, None, &out, &glb).unwrap();
+    let original: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+    let (json, bin) = fingerwalk_tests::character_rig::glb_chunks(&std::fs::read(&glb).unwrap());
+    for key in ["meshes", "skins", "materials", "textures", "images", "nodes"] {
+        let count = |v: &serde_json::Value| v[key].as_array().map_or(0, Vec::len);
+        assert!(count(&original) > 0, "the character has no {key}");
+        assert_eq!(count(&json), count(&original), "{key}");
+    }
+    assert_eq!(json["buffers"].as_array().unwrap().len(), 1);
+    assert!(json["buffers"][0].get("uri").is_none());
+    assert_eq!(json["buffers"][0]["byteLength"].as_u64(), Some(bin.len() as u64));
+    let gltf = gltf::Gltf::open(&glb).unwrap();
+    let buffers = vec![gltf.blob.clone().unwrap()];
+    for image in gltf.document.images() {
+        let gltf::image::Source::View { view, mime_type } = image.source() else {
+            panic!("image {} names a file", image.index());
+        };
+        let bytes = &buffers[0][view.offset()..view.offset() + view.length()];
+        assert!(mime_type.starts_with("image/"));
+        image::load_from_memory(bytes).unwrap();
+    }
+    let (acc, views) = unused_data(&glb);
+    assert!(acc.is_empty() && views.is_empty(), "unused accessors {acc:?}, views {views:?}");
+    let back = fingerwalk_exporters::gltf_reader::read_file(&glb).unwrap();
+    assert_eq!(back.frame_count(), out.frame_count());
+    // The renderer draws its meshes from the one file too.
+    let again = read_character(&glb, &CharacterOptions::default()).unwrap();
+    let mesh = fingerwalk_exporters::character_mesh::read_meshes(
+        &glb,
+        &CharacterOptions::default(),
+        &again,
+    )
+    .unwrap();
+    assert!(mesh.mesh.positions.len() > 1000, "{} vertices", mesh.mesh.positions.len());
+}
+
+/// The character's own animations: removed with their data by default
+/// (one animation, the walk; no accessor or buffer view left that nothing
+/// uses, the file no larger than the character without its animations
+/// plus the walk), or kept after the walk with their names
+/// (`keep_animations`), their data still used. RobotExpressive has 14.
+/// Skips without the data.
+#[test]
+fn the_characters_own_animations_go_with_their_data_or_stay_named() {
+    use fingerwalk_exporters::character_glb::{WriteOptions, write_with_options};
+    let test = "the_characters_own_animations_go_with_their_data_or_stay_named";
+    let Some((robot, target)) = robot_expressive(test) else {
+        return;
+    };
+    let (src, contacts) = synthesized_walk();
+    let source = Character::detect("model", src.skeleton().clone()).unwrap();
+    let options = RetargetOptions {
+        foot_ik: true,
+        contacts: Some(contacts),
+    };
+    let out = retarget(&src, &source, &target, &options).unwrap();
+    let (orig, orig_bin) = fingerwalk_tests::character_rig::glb_chunks(&std::fs::read(&robot).unwrap());
+    let names: Vec<String> = orig["animations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a["name"].as_str().unwrap().to_owned())
+        .collect();
+    assert!(names.len() >= 10, "{names:?}");
+    // The bytes of the character's animations: the buffer views their
+    // samplers read.
+    let mut anim_views = std::collections::BTreeSet::new();
+    for a in orig["animations"].as_array().unwrap() {
+        for s in a["samplers"].as_array().unwrap() {
+            for k in ["input", "output"] {
+                let acc = &orig["accessors"][s[k].as_u64().unwrap() as usize];
+                anim_views.insert(acc["bufferView"].as_u64().unwrap() as usize);
+            }
+        }
+    }
+    let anim_bytes: u64 = anim_views
+        .iter()
+        .map(|&v| orig["bufferViews"][v]["byteLength"].as_u64().unwrap())
+        .sum();
+    assert!(anim_bytes > 0 && (anim_bytes as usize) < orig_bin.len());
+    let mut sizes = Vec::new();
+    let dir = fingerwalk_tests::scratch_dir("retarget-animations");
+    for keep in [false, true] {
+        let glb = dir.join(format!("robot_walk_keep_{keep}.glb"));
+        let write = WriteOptions {
+            keep_animations: keep,
+            loop_info: None,
+        };
+        write_with_options(&robot, Some(0), &out, &write, &glb).unwrap();
+        let (json, bin) = fingerwalk_tests::character_rig::glb_chunks(&std::fs::read(&glb).unwrap());
+        let got: Vec<&str> = json["animations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|a| a["name"].as_str().unwrap())
+            .collect();
+        assert_eq!(got[0], out.name());
+        if keep {
+            assert_eq!(&got[1..], names.iter().map(String::as_str).collect::<Vec<_>>(), "kept animations");
+        } else {
+            assert_eq!(got.len(), 1, "{got:?}");
+        }
+        sizes.push(bin.len());
+        let (acc, views) = unused_data(&glb);
+        assert!(acc.is_empty() && views.is_empty(), "keep {keep}: unused accessors {acc:?}, views {views:?}");
+        let back = fingerwalk_exporters::gltf_reader::read_file(&glb).unwrap();
+        assert_eq!(back.frame_count(), out.frame_count());
+    }
+    eprintln!(
+        "RobotExpressive: BIN {} bytes without its animations, {} with them ({anim_bytes} bytes of animations)",
+        sizes[0], sizes[1]
+    );
+    // Removed, the animations took their data with them (alignment aside).
+    assert!(
+        sizes[0] + anim_bytes as usize <= sizes[1] + 8 * anim_views.len(),
+        "the old animations' data is still there: {sizes:?}"
+    );
 }

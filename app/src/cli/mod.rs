@@ -35,8 +35,8 @@ pub struct Cli {
 #[derive(clap::Args, Debug)]
 pub struct CharacterArgs {
     /// Show the take on this character (.glb, .gltf or .bvh): its
-    /// skeleton, the feet held through the take's contacts; a .glb written
-    /// as .glb keeps its meshes.
+    /// skeleton, the feet held through the take's contacts; a .glb or a
+    /// .gltf written as .glb keeps its meshes, materials and textures.
     #[arg(long)]
     character: Option<PathBuf>,
     /// With --character: a bone map (JSON: humanoid bone -> node name).
@@ -45,6 +45,10 @@ pub struct CharacterArgs {
     /// With --character: which skin of a character with several.
     #[arg(long, requires = "character")]
     skin: Option<usize>,
+    /// With --character, a .glb out: keep the character's own animations
+    /// (after the new one, with their names) instead of removing them.
+    #[arg(long, requires = "character")]
+    keep_animations: bool,
 }
 
 impl CharacterArgs {
@@ -53,6 +57,7 @@ impl CharacterArgs {
             character: c,
             map: self.map.as_deref(),
             skin: self.skin,
+            keep_animations: self.keep_animations,
         })
     }
 }
@@ -177,6 +182,10 @@ pub enum Command {
         /// Which skin of a character with several (its index).
         #[arg(long)]
         skin: Option<usize>,
+        /// A .glb out: keep the character's own animations (after the new
+        /// one, with their names) instead of removing them.
+        #[arg(long)]
+        keep_animations: bool,
         /// Output file; the format follows the extension.
         #[arg(short, long)]
         output: PathBuf,
@@ -402,6 +411,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             character,
             map,
             skin,
+            keep_animations,
             output,
             stats,
         }) => retarget::run(retarget::Args {
@@ -411,6 +421,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 character: &character,
                 map: map.as_deref(),
                 skin,
+                keep_animations,
             },
             stats,
         }),
@@ -465,6 +476,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 character: c,
                 map: map.as_deref(),
                 skin,
+                keep_animations: false,
             }),
         }),
         Some(Command::Generate {

@@ -27,14 +27,19 @@ pub struct Target<'a> {
     pub character: &'a Path,
     pub map: Option<&'a Path>,
     pub skin: Option<usize>,
+    /// Keep the character's own animations in a .glb out (else they are
+    /// removed with their data).
+    pub keep_animations: bool,
 }
 
 impl Target<'_> {
     /// Whether an output keeps the character's own meshes, materials and
-    /// textures: a .glb character written as .glb. Other outputs get its
+    /// textures: a .glb or .gltf character written as .glb (one file, the
+    /// .gltf's buffers and textures embedded). Other outputs get its
     /// skeleton with fingerwalk's generated body (BVH: the skeleton only).
     pub fn keeps_meshes(&self, format: Format) -> bool {
-        format == Format::Glb && FileKind::Glb.matches(self.character)
+        format == Format::Glb
+            && (FileKind::Glb.matches(self.character) || FileKind::Gltf.matches(self.character))
     }
 
     /// Writes `motion` (on this character) to `output`: into a copy of the
@@ -81,7 +86,11 @@ impl Target<'_> {
         options: &ExportOptions,
     ) -> anyhow::Result<Written> {
         let path = options.format.output_path(output);
-        character_glb::write_with(self.character, self.skin, motion, loop_info, &path)?;
+        let write = character_glb::WriteOptions {
+            keep_animations: self.keep_animations,
+            loop_info,
+        };
+        character_glb::write_with_options(self.character, self.skin, motion, &write, &path)?;
         Ok(Written {
             frames: motion.frame_count(),
             fps: motion.fps(),

@@ -356,8 +356,19 @@ fn live_view(
     character: Option<SharedCharacter>,
 ) -> Option<LiveView> {
     let sk = model.skeleton.clone();
-    let translations: Vec<Vec3> = sk.joints().iter().map(|j| j.offset).collect();
-    let rotations = vec![Quat::IDENTITY; sk.len()];
+    // The model's standing pose (its skeleton rests with every bone along
+    // +X: shown as it rests, a character lay flat and floated until the
+    // first touch).
+    let (translations, rotations) = match Character::detect("the model", sk.clone()) {
+        Ok(rig) => {
+            let (t, r) = rig.standing_local();
+            (t.to_vec(), r.to_vec())
+        }
+        Err(_) => (
+            sk.joints().iter().map(|j| j.offset).collect(),
+            vec![Quat::IDENTITY; sk.len()],
+        ),
+    };
     let motion = Motion::new("live", model.fps, sk.clone(), translations, rotations).ok()?;
     let none = [vec![false], vec![false]];
     // On the character when it takes the pose (else the built-in body).

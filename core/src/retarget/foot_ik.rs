@@ -1,14 +1,20 @@
-//! Planted feet on the target: through each contact the ankle is held at
-//! one point, the mean of where the scaled source ankle was over the
-//! contact, at the target's own rest ankle height (no sliding, floating or
-//! sinking, whatever the proportions), by analytic two-bone IK on the leg;
-//! the foot keeps its world orientation. The hold fades in before and out
-//! after the contact over [`BLEND_FRAMES`] with a smoothstep, so engaging
-//! it adds no jump.
+//! The target's feet on the ground, on every frame (see [`foot_goals`]):
+//! through each contact the ankle follows the scaled source ankle (its
+//! roll over the heel and the toes included) at the target's own stance
+//! width, so a planted foot does not slide; on every frame its height is
+//! the target's rest ankle height plus the source's above its own flat
+//! height, scaled, raised where a point of the foot would go below the
+//! ground or the toes would clear it by less than the source's, scaled.
+//! Analytic two-bone IK on the leg puts the ankle there; the foot keeps
+//! its world orientation (the source's pitch). The hold across the ground
+//! fades in before and out after the contact over [`BLEND_FRAMES`] with a
+//! smoothstep, so engaging it adds no jump.
 
 use glam::{Quat, Vec3};
 
-use super::transfer::{Detached, Pose, Travel, detached_bones, place_detached, rest_turns};
+use super::transfer::{
+    Detached, Pose, Travel, canonical_frames, detached_bones, place_detached,
+};
 use super::{Character, Humanoid};
 use crate::features::runs;
 use crate::window::centred_mean;
@@ -64,9 +70,7 @@ fn fade(k: usize) -> f32 {
 /// `target`'s hips joint: with the hips' world rotation of a frame, that
 /// axis in the world then.
 fn hips_axis(target: &Character, canonical: Vec3) -> Vec3 {
-    let hips = target.required(Humanoid::Hips);
-    let turn = rest_turns(target)[Humanoid::Hips.index()];
-    (turn * target.rest_world()[hips].rotation).conjugate() * canonical
+    canonical_frames(target)[Humanoid::Hips.index()].conjugate() * canonical
 }
 
 fn world(sk: &Skeleton, pose: &Pose, f: usize, out: &mut Vec<Rigid>) {
@@ -74,9 +78,9 @@ fn world(sk: &Skeleton, pose: &Pose, f: usize, out: &mut Vec<Rigid>) {
     sk.world_from_local(t, r, out);
 }
 
-/// Holds the target's planted feet (see the module): changes the rotations
-/// of the upper legs, lower legs and feet of `pose`, and lowers the hips
-/// (smoothly) where a leg could not reach its planted point.
+/// Holds the target's feet (see the module): changes the rotations of
+/// the upper legs, lower legs and feet of `pose`, and lowers the hips
+/// (smoothly) where a leg could not reach its point.
 pub fn plant_feet(
     pose: &mut Pose,
     motion: &Motion,
@@ -99,7 +103,7 @@ pub fn plant_feet(
         ],
     ]
     .map(|leg| leg.map(|b| target.required(b)));
-    let goals = hold_points(motion, source, target, contacts, pose);
+    let goals = foot_goals(motion, source, target, contacts, pose);
     let detached = detached_bones(target);
     lower_hips(pose, target, &legs, &goals, &detached);
     // A foot that is no child of its leg: where the leg carries it.
@@ -116,12 +120,11 @@ pub fn plant_feet(
     #[allow(clippy::needless_range_loop)] // a frame index into both feet's goals
     for f in 0..n {
         for (k, leg) in legs.iter().enumerate() {
-            let Some((weight, point)) = goals[k][f] else {
+            let Some(goal) = goals[k][f] else {
                 continue;
             };
             world(sk, pose, f, &mut w);
             let current = w[leg[2]].translation;
-            let goal = current.lerp(point, weight);
             if current.distance(goal) < REACHED_M {
                 continue;
             }
@@ -140,18 +143,54 @@ pub fn plant_feet(
     }
 }
 
-/// Per foot, per frame: the weight of the hold and its point: the mean over
-/// the contact of the scaled source ankle, moved sideways (across the
-/// hips' facing) to where the target's own leg puts it (a wide robot keeps
-/// its wide stance, the stride still follows the source), at the rest
-/// ankle height.
-fn hold_points(
+/// The median of `v` (NaN when empty).
+fn median(mut v: Vec<f32>) -> f32 {
+    if v.is_empty() {
+        return f32::NAN;
+    }
+    v.sort_by(f32::total_cmp);
+    v[v.len() / 2]
+}
+
+/// How high a joint of the source stands when its foot is flat: its median
+/// height over the frames the foot is down, else (no contact) the 5th
+/// percentile of its height over the take.
+fn flat_height(heights: &[f32], down: &[bool]) -> f32 {
+    let planted: Vec<f32> = heights
+        .iter()
+        .zip(down)
+        .filter(|&(_, &d)| d)
+        .map(|(&h, _)| h)
+        .collect();
+    if !planted.is_empty() {
+        return median(planted);
+    }
+    let mut all = heights.to_vec();
+    all.sort_by(f32::total_cmp);
+    all.get(all.len() / 20).copied().unwrap_or(0.0)
+}
+
+/// Per foot, per frame: where the ankle goes.
+///
+/// - Across the ground: through each contact (and the fades around it)
+///   the scaled source ankle, moved sideways (across the hips' facing) by
+///   the contact's mean of how far the target's own leg puts it from there
+///   (a wide robot keeps its wide stance, the stride and the roll over the
+///   heel and the toes still follow the source); elsewhere where the
+///   transfer put it.
+/// - Up, on every frame: the target's flat ankle height (its rest) plus
+///   the source ankle's height above its own flat height, scaled (the
+///   heel strike and the toe-off keep their height and, the foot keeping
+///   its transferred rotation, their pitch), raised where that would put
+///   a point of the foot ([`Character::sole_points`]) below the ground or
+///   the toes lower above it than the source's toes, scaled.
+fn foot_goals(
     motion: &Motion,
     source: &Character,
     target: &Character,
     contacts: &[Vec<bool>; 2],
     pose: &Pose,
-) -> [Vec<Option<(f32, Vec3)>>; 2] {
+) -> [Vec<Option<Vec3>>; 2] {
     let travel = Travel::new(source, target);
     let rest_ankle = target.rest_ankle_heights();
     let n = motion.frame_count();
@@ -160,32 +199,73 @@ fn hold_points(
     let sk = target.skeleton();
     let hips = target.required(Humanoid::Hips);
     let feet = Humanoid::FEET.map(|b| target.required(b));
+    let toes_bone = [Humanoid::LeftToes, Humanoid::RightToes];
     let side_in_hips = hips_axis(target, Vec3::X);
     let mut w = Vec::new();
-    let target_feet: Vec<([Vec3; 2], Vec3)> = (0..n)
+    // Per frame: the target's ankles, the lowest point of each foot and
+    // each toe's height, both against the ankle, and the hips' side.
+    struct Frame {
+        ankles: [Vec3; 2],
+        lowest: [f32; 2],
+        toe: [Option<f32>; 2],
+        side: Vec3,
+    }
+    let frames: Vec<Frame> = (0..n)
         .map(|f| {
             world(sk, pose, f, &mut w);
             let side = w[hips].rotation * side_in_hips;
             let side = Vec3::new(side.x, 0.0, side.z).normalize_or_zero();
-            (feet.map(|j| w[j].translation), side)
+            let ankles = feet.map(|j| w[j].translation);
+            let lowest = [0, 1].map(|k| {
+                target.sole_points()[k]
+                    .iter()
+                    .map(|&(j, p)| w[j].transform_point(p).y - ankles[k].y)
+                    .fold(f32::INFINITY, f32::min)
+            });
+            let toe = [0, 1].map(|k| {
+                target
+                    .map()
+                    .get(toes_bone[k])
+                    .map(|t| w[t].translation.y - ankles[k].y)
+            });
+            Frame {
+                ankles,
+                lowest,
+                toe,
+                side,
+            }
         })
         .collect();
     [0, 1].map(|k| {
         let src_ankle = source.required(Humanoid::FEET[k]);
-        let mut goal: Vec<Option<(f32, Vec3)>> = vec![None; n];
+        let src_at = |f: usize, j: usize| src_positions[f * nj_s + j];
+        let heights = |j: usize| (0..n).map(|f| src_at(f, j).y).collect::<Vec<f32>>();
+        let ankle_h = heights(src_ankle);
+        let flat_ankle = flat_height(&ankle_h, &contacts[k]);
+        // The toes, where both rigs have them: the source's above its flat
+        // height, and the target's at rest.
+        let toes = match (source.map().get(toes_bone[k]), target.map().get(toes_bone[k])) {
+            (Some(ts), Some(tt)) => {
+                let h = heights(ts);
+                let flat = flat_height(&h, &contacts[k]);
+                Some((h, flat, target.rest_world()[tt].translation.y))
+            }
+            _ => None,
+        };
+        // The holds: weight and point across the ground.
+        let mut hold: Vec<Option<(f32, Vec3)>> = vec![None; n];
         for (a, b) in runs(&contacts[k], true) {
-            let mean = (a..b)
+            let shift = (a..b)
                 .map(|f| {
-                    let s = travel.apply(src_positions[f * nj_s + src_ankle]);
-                    let (own, side) = target_feet[f];
-                    s + side * (own[k] - s).dot(side)
+                    let s = travel.apply(src_at(f, src_ankle));
+                    let Frame { ankles, side, .. } = frames[f];
+                    side * (ankles[k] - s).dot(side)
                 })
                 .sum::<Vec3>()
                 / (b - a) as f32;
-            let point = Vec3::new(mean.x, rest_ankle[k], mean.z);
             let first = a.saturating_sub(BLEND_FRAMES);
             let last = (b + BLEND_FRAMES).min(n);
-            for (f, g) in goal.iter_mut().enumerate().take(last).skip(first) {
+            for (f, h) in hold.iter_mut().enumerate().take(last).skip(first) {
                 let weight = if f < a {
                     fade(a - f)
                 } else if f >= b {
@@ -193,12 +273,31 @@ fn hold_points(
                 } else {
                     1.0
                 };
-                if g.is_none_or(|(w0, _)| weight > w0) {
-                    *g = Some((weight, point));
+                if h.is_none_or(|(w0, _)| weight > w0) {
+                    *h = Some((weight, travel.apply(src_at(f, src_ankle)) + shift));
                 }
             }
         }
-        goal
+        (0..n)
+            .map(|f| {
+                let fr = &frames[f];
+                let follow = rest_ankle[k] + (ankle_h[f] - flat_ankle) * travel.scale;
+                let above_ground = -fr.lowest[k];
+                let toe_clear = match (&toes, fr.toe[k]) {
+                    (Some((h, flat, rest)), Some(toe)) => {
+                        rest + (h[f] - flat).max(0.0) * travel.scale - toe
+                    }
+                    _ => f32::NEG_INFINITY,
+                };
+                let y = follow.max(above_ground).max(toe_clear);
+                let current = fr.ankles[k];
+                let across = match hold[f] {
+                    Some((weight, point)) => current.lerp(point, weight),
+                    None => current,
+                };
+                Some(Vec3::new(across.x, y, across.z))
+            })
+            .collect()
     })
 }
 
@@ -227,7 +326,7 @@ fn lower_hips(
     pose: &mut Pose,
     target: &Character,
     legs: &[[usize; 3]; 2],
-    goals: &[Vec<Option<(f32, Vec3)>>; 2],
+    goals: &[Vec<Option<Vec3>>; 2],
     detached: &[Detached],
 ) {
     let sk = target.skeleton();
@@ -239,13 +338,12 @@ fn lower_hips(
     for (f, d) in drop.iter_mut().enumerate() {
         world(sk, pose, f, &mut w);
         for (k, [hip, knee, ankle]) in legs.iter().enumerate() {
-            let Some((weight, point)) = goals[k][f] else {
+            let Some(goal) = goals[k][f] else {
                 continue;
             };
             let (a, c) = (w[*hip].translation, w[*ankle].translation);
             let reach =
                 (a.distance(w[*knee].translation) + w[*knee].translation.distance(c)) * REACH;
-            let goal = c.lerp(point, weight);
             if a.distance(goal) <= reach {
                 continue;
             }

@@ -3,16 +3,22 @@
 //!
 //! 1. [`BoneMap`]: which joint plays which [`Humanoid`] bone, on each rig
 //!    (by name, [`bone_map::Convention`], or from a map file).
-//! 2. [`transfer`]: each mapped bone's rotation away from its rest pose,
-//!    taken in world space on the source and applied in world space on the
-//!    target, after turning the target's rest bone onto the source's rest
-//!    bone direction, so that a T-pose or an A-pose rig, and any bone roll,
-//!    shows the same motion. The hips travel scaled by the ratio of the hip
-//!    heights; bones without a match keep their rest pose; every target
-//!    bone keeps its own length (only the hips are translated).
-//! 3. [`foot_ik`]: through the contacts (the take's, or detected on the
-//!    source) each foot is held where the scaled source planted it, at the
-//!    target's own rest ankle height, by analytic two-bone IK on the leg.
+//! 2. [`transfer`]: each mapped bone's whole rotation (its twist about
+//!    itself included) away from its canonical frame, taken in world space
+//!    on the source and applied in world space on the target: each rig as
+//!    it stands ([`Character::standing_world`]) turned onto one T-pose,
+//!    every bone carrying the twist of the bone above, so that a T-pose, an
+//!    A-pose or a slouched rig, any bone roll, and the dataset's skeleton
+//!    (resting with every bone along +X) show the same motion. The hips
+//!    travel scaled by the ratio of the hip heights; bones without a match
+//!    keep their rest pose; every target bone keeps its own length (only
+//!    the hips are translated).
+//! 3. [`foot_ik`]: on every frame each ankle at the target's rest ankle
+//!    height plus the source's above its flat height, scaled, raised so
+//!    that no point of the foot ([`Character::sole_points`]) goes below the
+//!    ground; through the contacts (the take's, or detected on the source)
+//!    the ankle follows the scaled source's, by analytic two-bone IK on the
+//!    leg.
 //!
 //! Everything here is pure: rigs come in as [`Character`]s (a skeleton,
 //! its rest rotations, its bone map), read from files by the exporters.
@@ -86,6 +92,116 @@ pub struct Character {
     rest_rotations: Vec<Quat>,
     map: BoneMap,
     rest_world: Vec<Rigid>,
+    /// World transform of every joint in the pose the rig stands in
+    /// facing forward, feet flat: its rest, or for a rig on the synthesis
+    /// model's skeleton resting in the dataset's form (every bone along
+    /// +X, no standing pose at all) the model's standing pose
+    /// ([`model_standing`]).
+    standing_world: Vec<Rigid>,
+    /// The same pose as local translations and rotations.
+    standing_local: (Vec<glam::Vec3>, Vec<Quat>),
+    /// Per foot (left, right): the points of the foot that must stay above
+    /// the ground, each a joint (the foot, the toes, or a joint below
+    /// them) and a point in its frame.
+    soles: [Vec<(usize, glam::Vec3)>; 2],
+}
+
+/// The synthesis model's standing pose (the first frame of a standing
+/// take, the model's initial state): each state joint's name, its
+/// parent's name and its local rotation, and the hips' position (the
+/// first joint's, in the character frame); None when the built-in
+/// model's metadata cannot be read (never, for a build that passed its
+/// tests).
+struct ModelStanding {
+    joints: Vec<(String, Option<String>, Quat)>,
+    hips: glam::Vec3,
+}
+
+fn model_standing() -> Option<&'static ModelStanding> {
+    static STANDING: std::sync::OnceLock<Option<ModelStanding>> = std::sync::OnceLock::new();
+    STANDING
+        .get_or_init(|| {
+            let checked = crate::synth::ModelMeta::parse_checked(
+                crate::synth::BUILTIN_META_JSON,
+                std::path::Path::new("models/model.json"),
+            )
+            .ok()?;
+            let (rotations, hips) = checked.layout.decode(&checked.meta.initial_state);
+            let sk = &checked.skeleton;
+            let joints = checked
+                .layout
+                .joints
+                .iter()
+                .zip(rotations)
+                .map(|(&j, q)| {
+                    let parent = sk.parent(j).map(|p| sk.joint(p).name.clone());
+                    (sk.joint(j).name.clone(), parent, q.normalize())
+                })
+                .collect();
+            Some(ModelStanding { joints, hips })
+        })
+        .as_ref()
+}
+
+/// Whether a rest pose stands: the head above the hips and each foot
+/// below its upper leg (a rest in the dataset's form, every bone along
+/// +X, does not).
+fn stands(map: &BoneMap, world: &[Rigid]) -> bool {
+    let at = |b: Humanoid| map.get(b).map(|j| world[j].translation);
+    let up = |a: Humanoid, b: Humanoid| match (at(a), at(b)) {
+        (Some(a), Some(b)) => (b - a).try_normalize().map_or(0.0, |d| d.y),
+        _ => 0.0,
+    };
+    up(Humanoid::Hips, Humanoid::Head) > 0.7
+        && up(Humanoid::LeftFoot, Humanoid::LeftUpperLeg) > 0.7
+        && up(Humanoid::RightFoot, Humanoid::RightUpperLeg) > 0.7
+}
+
+/// The model's standing pose on `skeleton` (local translations and
+/// rotations, the rest's for the joints it does not name) when the
+/// skeleton is the model's: every joint of the pose found by name, under
+/// the parent of that name.
+fn standing_pose(skeleton: &Skeleton, rest: &[Quat]) -> Option<(Vec<glam::Vec3>, Vec<Quat>)> {
+    let pose = model_standing()?;
+    let mut translations: Vec<glam::Vec3> = skeleton.joints().iter().map(|j| j.offset).collect();
+    let mut rotations = rest.to_vec();
+    for (k, (name, parent, q)) in pose.joints.iter().enumerate() {
+        let j = skeleton.find(name)?;
+        let p = skeleton.parent(j).map(|p| skeleton.joint(p).name.as_str());
+        if p != parent.as_deref() {
+            return None;
+        }
+        rotations[j] = *q;
+        // The hips, in the character frame: under a root at the origin.
+        if k == 0 && skeleton.parent(j) == Some(0) && skeleton.joint(0).offset == glam::Vec3::ZERO
+        {
+            translations[j] = pose.hips;
+        }
+    }
+    Some((translations, rotations))
+}
+
+/// The joint points of foot `k` (0 left, 1 right) that must stay above
+/// the ground: the ankle, the toes and the toes' end where the rig has
+/// them (see [`Character::sole_points`]).
+fn joint_sole_points(skeleton: &Skeleton, map: &BoneMap, k: usize) -> Vec<(usize, glam::Vec3)> {
+    let [foot, toes] = [Humanoid::FEET[k], [Humanoid::LeftToes, Humanoid::RightToes][k]];
+    let mut out = Vec::new();
+    if let Some(j) = map.get(foot) {
+        out.push((j, glam::Vec3::ZERO));
+    }
+    if let Some(t) = map.get(toes) {
+        out.push((t, glam::Vec3::ZERO));
+        let end = skeleton
+            .children(t)
+            .next()
+            .map(|c| skeleton.joint(c).offset)
+            .or(skeleton.joint(t).end_site);
+        if let Some(end) = end {
+            out.push((t, end));
+        }
+    }
+    out
 }
 
 impl Character {
@@ -116,11 +232,22 @@ impl Character {
         let offsets: Vec<_> = skeleton.joints().iter().map(|j| j.offset).collect();
         let mut rest_world = Vec::new();
         skeleton.world_from_local(&offsets, &rest_rotations, &mut rest_world);
+        let rest_local = (offsets.clone(), rest_rotations.clone());
+        let standing_local = match stands(&map, &rest_world) {
+            true => rest_local,
+            false => standing_pose(&skeleton, &rest_rotations).unwrap_or(rest_local),
+        };
+        let mut standing_world = Vec::new();
+        skeleton.world_from_local(&standing_local.0, &standing_local.1, &mut standing_world);
+        let soles = [0, 1].map(|k| joint_sole_points(&skeleton, &map, k));
         let character = Self {
             skeleton,
             rest_rotations,
             map,
             rest_world,
+            standing_world,
+            standing_local,
+            soles,
         };
         let height = character.hip_height();
         if height.is_nan() || height <= 1e-4 {
@@ -163,14 +290,52 @@ impl Character {
         &self.rest_world
     }
 
+    /// World transform of every joint in the pose the rig stands in,
+    /// facing forward with its feet flat: the rest, unless the rest does
+    /// not stand and the rig is the synthesis model's (the model's
+    /// standing pose). The rotation transfer's canonical pose is read from
+    /// it ([`transfer::canonical_frames`]).
+    pub fn standing_world(&self) -> &[Rigid] {
+        &self.standing_world
+    }
+
+    /// Per foot (left, right): the points that must stay above the
+    /// ground, each a joint and a point in its frame: the ankle, the toes
+    /// and the toes' end (a joint below them or their end site) where the
+    /// rig has them, and what [`Self::with_sole_points`] added.
+    pub fn sole_points(&self) -> &[Vec<(usize, glam::Vec3)>; 2] {
+        &self.soles
+    }
+
+    /// The rig with more points of each foot to keep above the ground (a
+    /// mesh's lowest vertices of the foot, read by the exporters), each a
+    /// joint and a point in its frame; points on joints the rig lacks are
+    /// left out.
+    pub fn with_sole_points(mut self, points: [Vec<(usize, glam::Vec3)>; 2]) -> Self {
+        for (sole, more) in self.soles.iter_mut().zip(points) {
+            sole.extend(
+                more.into_iter()
+                    .filter(|(j, p)| *j < self.skeleton.len() && p.is_finite()),
+            );
+        }
+        self
+    }
+
+    /// The standing pose ([`Self::standing_world`]) as local translations
+    /// and rotations: what a live view shows before the take has a pose.
+    pub fn standing_local(&self) -> (&[glam::Vec3], &[Quat]) {
+        (&self.standing_local.0, &self.standing_local.1)
+    }
+
     /// The joint of a required bone (always mapped: checked by [`Self::new`]).
     fn required(&self, bone: Humanoid) -> usize {
         self.map.get(bone).unwrap_or(0)
     }
 
-    /// Height of the hips above y = 0 in the rest pose, metres.
+    /// Height of the hips above y = 0 standing ([`Self::standing_world`]),
+    /// metres.
     pub fn hip_height(&self) -> f32 {
-        self.rest_world[self.required(Humanoid::Hips)].translation.y
+        self.standing_world[self.required(Humanoid::Hips)].translation.y
     }
 
     /// Height of each ankle (the foot joint), left then right, in the rest

@@ -1,11 +1,16 @@
 //! The rotation transfer: for each humanoid bone both rigs have, the
-//! source bone's world rotation away from its canonical rest,
-//! `world_from_bone(t) * (turn_s * rest_world_from_bone)⁻¹`, applied to the
-//! target bone's canonical rest `turn_t * rest_world_from_bone`
-//! ([`rest_turns`]: each rig's rest turned to one T-pose). Working in world
-//! space makes the rigs' local frames (rolls, rest rotations, extra joints
-//! between the mapped ones) irrelevant; the turns make a T-pose, an A-pose
-//! and the dataset's rest (every bone along +X) agree.
+//! source bone's world rotation away from its canonical frame,
+//! `world_from_bone(t) * canonical⁻¹`, applied to the target bone's
+//! canonical frame ([`canonical_frames`]: each rig as it stands turned to
+//! one T-pose, [`rest_turns`]). The whole rotation goes across, the twist
+//! of a bone about itself too (a vertical neck's is its yaw): every bone's
+//! canonical frame carries the twist of the bone above it, so a rig's
+//! bones agree with its hips on where forward is. Working in world space
+//! makes the rigs' local frames (rolls, rest rotations, extra joints
+//! between the mapped ones) irrelevant; the turns make a T-pose, an
+//! A-pose, a slouched rest and the dataset's skeleton (which rests with
+//! every bone along +X and is read standing in the model's standing pose)
+//! agree.
 
 use glam::{Mat3, Quat, Vec3};
 
@@ -46,7 +51,7 @@ pub struct Travel {
 impl Travel {
     pub fn new(source: &Character, target: &Character) -> Self {
         let ground = |c: &Character| {
-            let h = c.rest_world()[c.required(Humanoid::Hips)].translation;
+            let h = c.standing_world()[c.required(Humanoid::Hips)].translation;
             Vec3::new(h.x, 0.0, h.z)
         };
         Self {
@@ -98,15 +103,18 @@ fn side_pair(bone: Humanoid) -> Option<[[Humanoid; 2]; 2]> {
 }
 
 /// The rest turn of each humanoid bone of a rig: the rotation that takes
-/// the bone's rest direction onto its canonical T-pose direction (for the
-/// hips, spine and chest a whole frame: up and side, so the facing is
-/// fixed too; for the limbs the shortest arc). A bone without a direction
-/// (hands, head, toes, or a missing child) takes the turn of the bone above.
-/// Turning both rigs to the same canonical pose is what makes their rest
-/// poses (T, A, the dataset's all-along-X) and bone rolls irrelevant.
+/// the bone, as the rig stands ([`Character::standing_world`]), onto the
+/// canonical T-pose, its twist about itself included: for the hips, spine
+/// and chest a whole frame (up and side, so the facing is fixed too); for
+/// the neck and the limbs the turn of the bone above carried on, then the
+/// shortest arc onto the bone's direction ([`carried_turn`]). A bone
+/// without a direction (hands, head, toes, or a missing child) takes the
+/// turn of the bone above. Turning both rigs to the same canonical pose is
+/// what makes their rest poses (T, A, the dataset's all-along-X) and bone
+/// rolls irrelevant.
 pub fn rest_turns(rig: &Character) -> [Quat; Humanoid::ALL.len()] {
     let map = rig.map();
-    let pos = |j: usize| rig.rest_world()[j].translation;
+    let pos = |j: usize| rig.standing_world()[j].translation;
     let mut turns = [Quat::IDENTITY; Humanoid::ALL.len()];
     for bone in Humanoid::ALL {
         let inherited = bone.parent().map_or(Quat::IDENTITY, |p| turns[p.index()]);
@@ -135,11 +143,73 @@ pub fn rest_turns(rig: &Character) -> [Quat; Humanoid::ALL.len()] {
                 let frame = Mat3::from_cols(side, dir, side.cross(dir));
                 Quat::from_mat3(&frame.transpose()).normalize()
             }
-            None => Quat::from_rotation_arc(dir, canonical_direction(bone)),
+            None => carried_turn(inherited, dir, |from| canonical_direction_from(bone, from)),
         };
     }
     turns
 }
+
+/// Where the canonical pose puts a bone that the turn of the bone above
+/// leaves along `from`: its T-pose direction ([`canonical_direction`]),
+/// except a foot's, which is turned only about the vertical onto the
+/// facing and keeps how it slopes (a foot that stands flat stays flat: its
+/// ankle is above its toes, by as much as its own build has it, and two
+/// rigs whose feet slope differently would otherwise disagree on what
+/// stands flat). A foot standing straight along its leg (a rest with no
+/// standing pose) points forward.
+fn canonical_direction_from(bone: Humanoid, from: Vec3) -> Vec3 {
+    use Humanoid::*;
+    match bone {
+        LeftFoot | RightFoot => {
+            let flat = Vec3::new(from.x, 0.0, from.z).length();
+            if flat > 0.2 {
+                Vec3::new(0.0, from.y, flat).normalize()
+            } else {
+                Vec3::Z
+            }
+        }
+        _ => canonical_direction(bone),
+    }
+}
+
+/// Each humanoid bone's canonical frame on a rig: the world rotation of
+/// its joint standing ([`Character::standing_world`]) turned by its rest
+/// turn ([`rest_turns`]) onto the canonical T-pose; the identity for a
+/// bone the rig lacks. A bone's motion is its world rotation times the
+/// inverse of this, the same on every rig.
+pub fn canonical_frames(rig: &Character) -> [Quat; Humanoid::ALL.len()] {
+    let turns = rest_turns(rig);
+    Humanoid::ALL.map(|bone| match rig.map().get(bone) {
+        Some(j) => (turns[bone.index()] * rig.standing_world()[j].rotation).normalize(),
+        None => Quat::IDENTITY,
+    })
+}
+
+/// The turn of a bone without a frame of its own (neck, head, limbs):
+/// the turn of the bone above (`inherited`), which carries the bone's
+/// twist along, then the shortest arc from where that leaves the bone's
+/// rest direction `dir` onto its canonical direction `to`. A neck that
+/// rests along the chest's up gets the chest's turn, its yaw included,
+/// whatever its roll or the rig's rest (the shortest arc in world space
+/// alone fixes the direction and leaves the twist to the rest pose: the
+/// dataset's neck, resting along +X, faced 90 degrees off its chest).
+/// Where the bone above turns it straight against its canonical direction
+/// (the dataset's legs, resting along the hips' up), that arc is no
+/// rotation in particular: the shortest arc in world space is taken
+/// instead.
+fn carried_turn(inherited: Quat, dir: Vec3, to: impl Fn(Vec3) -> Vec3) -> Quat {
+    let from = inherited * dir;
+    let to = to(from);
+    if from.dot(to) > ANTIPARALLEL_DOT {
+        (Quat::from_rotation_arc(from, to) * inherited).normalize()
+    } else {
+        Quat::from_rotation_arc(dir, to)
+    }
+}
+
+/// Below this cosine a carried direction counts as turned against its
+/// canonical one ([`carried_turn`]).
+const ANTIPARALLEL_DOT: f32 = -0.5;
 
 /// A mapped bone that does not hang below the humanoid bone above it in
 /// the hierarchy (IK-control rigs: a foot under the root, legs beside the
@@ -269,7 +339,7 @@ pub fn transfer(
     }
     let tsk = target.skeleton();
     let nj = tsk.len();
-    let (turns_s, turns_t) = (rest_turns(source), rest_turns(target));
+    let (frames_s, frames_t) = (canonical_frames(source), canonical_frames(target));
     // Which bone pair drives each target joint.
     let mut driver: Vec<Option<BonePair>> = (0..nj).map(|_| None).collect();
     for bone in Humanoid::ALL {
@@ -277,10 +347,8 @@ pub fn transfer(
             driver[jt] = Some(BonePair {
                 source: js,
                 target: jt,
-                target_rest: (turns_t[bone.index()] * target.rest_world()[jt].rotation).normalize(),
-                source_rest_inv: (turns_s[bone.index()] * source.rest_world()[js].rotation)
-                    .normalize()
-                    .conjugate(),
+                target_rest: frames_t[bone.index()],
+                source_rest_inv: frames_s[bone.index()].conjugate(),
             });
         }
     }

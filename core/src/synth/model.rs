@@ -98,9 +98,13 @@ pub struct ModelFiles {
 }
 
 /// The model shipped in `models/`, embedded in the binary.
+/// The built-in model's `model.json` (read alone by the retargeting, for
+/// the model skeleton's standing pose).
+pub const BUILTIN_META_JSON: &[u8] = include_bytes!("../../../models/model.json");
+
 pub fn builtin_files() -> ModelFiles {
     ModelFiles {
-        meta_json: include_bytes!("../../../models/model.json").to_vec(),
+        meta_json: BUILTIN_META_JSON.to_vec(),
         movement_onnx: include_bytes!("../../../models/movement.onnx").to_vec(),
         pose_onnx: include_bytes!("../../../models/pose.onnx").to_vec(),
         origin: PathBuf::from("<built-in model>"),
