@@ -82,13 +82,15 @@ pub fn read_character(path: &Path, options: &CharacterOptions<'_>) -> Result<Cha
     // The feet's lowest vertices stay above the ground too (a BVH's are
     // those of the mannequin drawn on it; a glTF whose meshes cannot be
     // drawn has its joints only).
-    Ok(match crate::character_mesh::read_meshes(path, options, &character) {
-        Ok(mesh) => {
-            let soles = crate::character_mesh::sole_points(&mesh, &character);
-            character.with_sole_points(soles)
-        }
-        Err(_) => character,
-    })
+    Ok(
+        match crate::character_mesh::read_meshes(path, options, &character) {
+            Ok(mesh) => {
+                let soles = crate::character_mesh::sole_points(&mesh, &character);
+                character.with_sole_points(soles)
+            }
+            Err(_) => character,
+        },
+    )
 }
 
 /// The humanoid map of a VRM file, as (bone, node) pairs: VRM 1.0's

@@ -83,22 +83,25 @@ pub fn write_with_options(
         ));
     }
     let mut pack = Pack::read(character)?;
-    let old_animations = match pack.root.as_object_mut() {
-        Some(obj) => obj.remove("animations"),
-        None => return Err(bad(character, "the glTF JSON is not an object")),
-    };
-    // What the old animations alone used goes now; kept ones come back
-    // after the new one.
+    if !pack.root.is_object() {
+        return Err(bad(character, "the glTF JSON is not an object"));
+    }
+    // Removed, the old animations take what they alone used with them;
+    // kept, they come back after the new one.
+    if !options.keep_animations
+        && let Some(obj) = pack.root.as_object_mut()
+    {
+        obj.remove("animations");
+    }
     pack.drop_unused();
-    let kept: Vec<Value> = match (options.keep_animations, old_animations) {
-        (true, Some(Value::Array(list))) => list,
+    let kept = match pack
+        .root
+        .as_object_mut()
+        .and_then(|o| o.remove("animations"))
+    {
+        Some(Value::Array(list)) => list,
         _ => Vec::new(),
     };
-    if !kept.is_empty() {
-        pack.root["animations"] = Value::Array(kept.clone());
-        pack.drop_unused();
-    }
-    let kept = pack.root["animations"].as_array().cloned().unwrap_or_default();
     let root = &mut pack.root;
     let bin = &mut pack.bin;
 

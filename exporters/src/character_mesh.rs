@@ -337,14 +337,14 @@ fn add_primitive(
     Ok(())
 }
 
-/// How far above a foot's lowest vertex at rest (metres) a vertex still
-/// counts as the sole ([`sole_points`]).
-const SOLE_BAND_M: f32 = 0.01;
+/// The most vertices of a foot kept as its sole points ([`sole_points`]).
+const SOLE_POINTS: usize = 96;
 
 /// Per foot (left, right): the vertices of `mesh` that carry the foot
-/// (their heaviest bone a joint of the foot's subtree, the toes' too) and
-/// lie lowest at rest: the lowest one and the sole's ends front, back, left
-/// and right (within [`SOLE_BAND_M`] of it), each as a joint (the foot, or
+/// (their heaviest bone, weighing more than half, a joint of the foot's
+/// subtree, the toes' too) and lie below the ankle at rest (at most
+/// [`SOLE_POINTS`], spread through the mesh, and the lowest), each as a
+/// joint (the foot, or
 /// the toes for a vertex on them) and a point in its frame. These stay
 /// above the ground when the character walks
 /// ([`fingerwalk_core::retarget::Character::with_sole_points`]).
@@ -376,6 +376,7 @@ pub fn sole_points(mesh: &SkinnedMesh, character: &Character) -> [Vec<(usize, Ve
                 .iter()
                 .zip(weights)
                 .max_by(|a, b| a.1.total_cmp(b.1))
+                .filter(|(_, w)| **w > 0.5)
             else {
                 continue;
             };
@@ -397,28 +398,19 @@ pub fn sole_points(mesh: &SkinnedMesh, character: &Character) -> [Vec<(usize, Ve
             }
             points.push((carrier, rest[carrier].inverse().transform_point(p), p));
         }
-        let Some(lowest) = points.iter().map(|p| p.2.y).reduce(f32::min) else {
-            return Vec::new();
-        };
-        let sole: Vec<&(usize, Vec3, Vec3)> =
-            points.iter().filter(|p| p.2.y <= lowest + SOLE_BAND_M).collect();
-        let pick = |key: &dyn Fn(&Vec3) -> f32| {
-            sole.iter()
-                .max_by(|a, b| key(&a.2).total_cmp(&key(&b.2)))
-                .map(|p| (p.0, p.1))
-        };
-        let mut out: Vec<(usize, Vec3)> = [
-            pick(&|p| -p.y),
-            pick(&|p| p.z),
-            pick(&|p| -p.z),
-            pick(&|p| p.x),
-            pick(&|p| -p.x),
-        ]
-        .into_iter()
-        .flatten()
-        .collect();
+        // The vertices below the ankle at rest, at most SOLE_POINTS of
+        // them, evenly through the mesh's order: a foot pitched up or down
+        // touches the ground with its tip or its heel, not only with what
+        // is lowest at rest.
+        let ankle = rest[foot].translation.y;
+        let low: Vec<&(usize, Vec3, Vec3)> = points.iter().filter(|p| p.2.y < ankle).collect();
+        let step = low.len().div_ceil(SOLE_POINTS).max(1);
+        let mut out: Vec<(usize, Vec3)> = low.iter().step_by(step).map(|p| (p.0, p.1)).collect();
+        // The lowest one too.
+        if let Some(p) = low.iter().min_by(|a, b| a.2.y.total_cmp(&b.2.y)) {
+            out.push((p.0, p.1));
+        }
         out.dedup();
         out
     })
 }
-

@@ -62,7 +62,11 @@ fn read_beside(path: &Path, uri: &str) -> Result<Vec<u8>> {
     }
     let decoded = percent_decode(uri);
     let rel = Path::new(&decoded);
-    if rel.is_absolute() || rel.components().any(|c| c == std::path::Component::ParentDir) {
+    if rel.is_absolute()
+        || rel
+            .components()
+            .any(|c| c == std::path::Component::ParentDir)
+    {
         return Err(bad(
             path,
             format!("'{uri}' is not a file beside the character; not supported"),
@@ -112,7 +116,10 @@ impl Pack {
         })?;
         let glb = bytes.starts_with(b"glTF");
         if FileKind::Glb.matches(path) && !glb {
-            return Err(bad(path, "not a binary glTF (it does not start with \"glTF\")"));
+            return Err(bad(
+                path,
+                "not a binary glTF (it does not start with \"glTF\")",
+            ));
         }
         let (json_bytes, blob) = if glb {
             chunks(&bytes).map_err(|m| bad(path, m))?
@@ -139,9 +146,9 @@ impl Pack {
                     .ok_or_else(|| bad(path, "buffer 0 has no URI and the file no BIN chunk"))?,
                 None => return Err(bad(path, format!("buffer {i} has no URI"))),
             };
-            let data = data.get(..length).ok_or_else(|| {
-                bad(path, format!("buffer {i} is shorter than its byteLength"))
-            })?;
+            let data = data
+                .get(..length)
+                .ok_or_else(|| bad(path, format!("buffer {i} is shorter than its byteLength")))?;
             align(&mut bin);
             starts.push(bin.len());
             bin.extend_from_slice(data);
@@ -149,9 +156,12 @@ impl Pack {
         if let Some(views) = root["bufferViews"].as_array_mut() {
             for (v, view) in views.iter_mut().enumerate() {
                 let b = view["buffer"].as_u64().unwrap_or(0) as usize;
-                let start = *starts
-                    .get(b)
-                    .ok_or_else(|| bad(path, format!("buffer view {v} names buffer {b}, which does not exist")))?;
+                let start = *starts.get(b).ok_or_else(|| {
+                    bad(
+                        path,
+                        format!("buffer view {v} names buffer {b}, which does not exist"),
+                    )
+                })?;
                 let offset = view["byteOffset"].as_u64().unwrap_or(0) as usize;
                 view["buffer"] = json!(0);
                 view["byteOffset"] = json!(start + offset);
@@ -217,8 +227,14 @@ impl Pack {
     /// buffer view: any `bufferView` key (accessors, sparse storage,
     /// images, extensions such as Draco).
     pub fn drop_unused(&mut self) {
-        let accessors = self.root["accessors"].as_array().cloned().unwrap_or_default();
-        let views = self.root["bufferViews"].as_array().cloned().unwrap_or_default();
+        let accessors = self.root["accessors"]
+            .as_array()
+            .cloned()
+            .unwrap_or_default();
+        let views = self.root["bufferViews"]
+            .as_array()
+            .cloned()
+            .unwrap_or_default();
         // Accessors in use.
         let mut used_acc = vec![false; accessors.len()];
         for (key, value) in walk_refs(&self.root) {

@@ -12,9 +12,7 @@
 
 use glam::{Quat, Vec3};
 
-use super::transfer::{
-    Detached, Pose, Travel, canonical_frames, detached_bones, place_detached,
-};
+use super::transfer::{Detached, Pose, Travel, canonical_frames, detached_bones, place_detached};
 use super::{Character, Humanoid};
 use crate::features::runs;
 use crate::window::centred_mean;
@@ -244,7 +242,10 @@ fn foot_goals(
         let flat_ankle = flat_height(&ankle_h, &contacts[k]);
         // The toes, where both rigs have them: the source's above its flat
         // height, and the target's at rest.
-        let toes = match (source.map().get(toes_bone[k]), target.map().get(toes_bone[k])) {
+        let toes = match (
+            source.map().get(toes_bone[k]),
+            target.map().get(toes_bone[k]),
+        ) {
             (Some(ts), Some(tt)) => {
                 let h = heights(ts);
                 let flat = flat_height(&h, &contacts[k]);

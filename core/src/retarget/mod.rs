@@ -173,8 +173,7 @@ fn standing_pose(skeleton: &Skeleton, rest: &[Quat]) -> Option<(Vec<glam::Vec3>,
         }
         rotations[j] = *q;
         // The hips, in the character frame: under a root at the origin.
-        if k == 0 && skeleton.parent(j) == Some(0) && skeleton.joint(0).offset == glam::Vec3::ZERO
-        {
+        if k == 0 && skeleton.parent(j) == Some(0) && skeleton.joint(0).offset == glam::Vec3::ZERO {
             translations[j] = pose.hips;
         }
     }
@@ -185,7 +184,10 @@ fn standing_pose(skeleton: &Skeleton, rest: &[Quat]) -> Option<(Vec<glam::Vec3>,
 /// the ground: the ankle, the toes and the toes' end where the rig has
 /// them (see [`Character::sole_points`]).
 fn joint_sole_points(skeleton: &Skeleton, map: &BoneMap, k: usize) -> Vec<(usize, glam::Vec3)> {
-    let [foot, toes] = [Humanoid::FEET[k], [Humanoid::LeftToes, Humanoid::RightToes][k]];
+    let [foot, toes] = [
+        Humanoid::FEET[k],
+        [Humanoid::LeftToes, Humanoid::RightToes][k],
+    ];
     let mut out = Vec::new();
     if let Some(j) = map.get(foot) {
         out.push((j, glam::Vec3::ZERO));
@@ -335,7 +337,9 @@ impl Character {
     /// Height of the hips above y = 0 standing ([`Self::standing_world`]),
     /// metres.
     pub fn hip_height(&self) -> f32 {
-        self.standing_world[self.required(Humanoid::Hips)].translation.y
+        self.standing_world[self.required(Humanoid::Hips)]
+            .translation
+            .y
     }
 
     /// Height of each ankle (the foot joint), left then right, in the rest

@@ -143,33 +143,29 @@ pub fn rest_turns(rig: &Character) -> [Quat; Humanoid::ALL.len()] {
                 let frame = Mat3::from_cols(side, dir, side.cross(dir));
                 Quat::from_mat3(&frame.transpose()).normalize()
             }
-            None => carried_turn(inherited, dir, |from| canonical_direction_from(bone, from)),
+            None => match flat_foot_turn(bone, dir) {
+                Some(turn) => turn,
+                None => carried_turn(inherited, dir, canonical_direction(bone)),
+            },
         };
     }
     turns
 }
 
-/// Where the canonical pose puts a bone that the turn of the bone above
-/// leaves along `from`: its T-pose direction ([`canonical_direction`]),
-/// except a foot's, which is turned only about the vertical onto the
-/// facing and keeps how it slopes (a foot that stands flat stays flat: its
-/// ankle is above its toes, by as much as its own build has it, and two
-/// rigs whose feet slope differently would otherwise disagree on what
-/// stands flat). A foot standing straight along its leg (a rest with no
-/// standing pose) points forward.
-fn canonical_direction_from(bone: Humanoid, from: Vec3) -> Vec3 {
-    use Humanoid::*;
-    match bone {
-        LeftFoot | RightFoot => {
-            let flat = Vec3::new(from.x, 0.0, from.z).length();
-            if flat > 0.2 {
-                Vec3::new(0.0, from.y, flat).normalize()
-            } else {
-                Vec3::Z
-            }
-        }
-        _ => canonical_direction(bone),
+/// A foot's turn: only about the vertical, its heading (`dir`, in the
+/// world, the rig standing) onto the facing (+Z), so that the foot keeps
+/// how it stands: flat, its ankle above its toes by as much as its build
+/// has it. Carrying the leg's turn instead would tilt it by as much as the
+/// shin leans (the model's standing pose has its knees bent: 37 degrees),
+/// and two rigs whose feet slope differently would disagree on what stands
+/// flat. None for a bone that is no foot, or a foot standing straight
+/// along its leg (a rest with no standing pose).
+fn flat_foot_turn(bone: Humanoid, dir: Vec3) -> Option<Quat> {
+    if !matches!(bone, Humanoid::LeftFoot | Humanoid::RightFoot) {
+        return None;
     }
+    let flat = Vec3::new(dir.x, 0.0, dir.z);
+    (flat.length() > 0.2).then(|| Quat::from_rotation_y(-flat.x.atan2(flat.z)))
 }
 
 /// Each humanoid bone's canonical frame on a rig: the world rotation of
@@ -197,9 +193,8 @@ pub fn canonical_frames(rig: &Character) -> [Quat; Humanoid::ALL.len()] {
 /// (the dataset's legs, resting along the hips' up), that arc is no
 /// rotation in particular: the shortest arc in world space is taken
 /// instead.
-fn carried_turn(inherited: Quat, dir: Vec3, to: impl Fn(Vec3) -> Vec3) -> Quat {
+fn carried_turn(inherited: Quat, dir: Vec3, to: Vec3) -> Quat {
     let from = inherited * dir;
-    let to = to(from);
     if from.dot(to) > ANTIPARALLEL_DOT {
         (Quat::from_rotation_arc(from, to) * inherited).normalize()
     } else {

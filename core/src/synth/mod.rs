@@ -30,8 +30,8 @@ pub use ease::{EASE_FRAMES, eased_start};
 pub use facing::{FACING_SMOOTH_FRAMES, facing_fitted};
 pub use footlock::{BLEND_FRAMES, foot_lock, foot_lock_to};
 pub use model::{
-    BUILTIN_META_JSON, CONTACT_DIM, CheckedMeta, MetaShapes, Model, ModelError, ModelFiles, ModelMeta, RawNetworks,
-    TARGET_DIM, builtin_files,
+    BUILTIN_META_JSON, CONTACT_DIM, CheckedMeta, MetaShapes, Model, ModelError, ModelFiles,
+    ModelMeta, RawNetworks, TARGET_DIM, builtin_files,
 };
 pub use standhold::{RAMP_FRAMES, stand_hold, stand_offsets};
 pub use stream::{Stream, StreamState, SynthFrame};
