@@ -420,7 +420,13 @@ fn centimetre_rigs_and_rigid_parts_are_drawn_in_place() {
     let source = Character::detect("fixture", m.skeleton().clone()).unwrap();
     assert!((target.hip_height() - source.hip_height()).abs() < 1e-4);
     let mesh = read_meshes(&cm_path, &options, &target).unwrap();
-    let moved = retarget(&m, &source, &target, &RetargetOptions::default()).unwrap();
+    // The drawing is what is compared: no foot IK (which lifts the
+    // fixture's feet where they dip below the ground).
+    let no_ik = RetargetOptions {
+        foot_ik: false,
+        contacts: None,
+    };
+    let moved = retarget(&m, &source, &target, &no_ik).unwrap();
     let look = CharacterLook::new(&target, mesh);
     let opts = RenderOptions {
         background: Background::Transparent,

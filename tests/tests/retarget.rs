@@ -1086,6 +1086,33 @@ impl Facing {
         }
     }
 
+    /// Per frame of `m` where the hips travel faster than 0.3 m/s (scaled
+    /// by `scale`): the head's facing against the direction they travel
+    /// (yaw, degrees, -180 to 180).
+    fn head_against_travel(&self, m: &Motion, scale: f32) -> Vec<f32> {
+        let yaw = |v: Vec3| v.x.atan2(v.z).to_degrees();
+        let mut w = Vec::new();
+        let n = m.frame_count();
+        let hips: Vec<Vec3> = (0..n)
+            .map(|f| {
+                m.world_transforms(f, &mut w);
+                w[self.hips].translation
+            })
+            .collect();
+        (5..n.saturating_sub(5))
+            .filter_map(|f| {
+                let d = hips[f + 5] - hips[f - 5];
+                let d = Vec3::new(d.x, 0.0, d.z);
+                if d.length() * m.fps() / 10.0 < 0.3 * scale {
+                    return None;
+                }
+                m.world_transforms(f, &mut w);
+                let a = yaw(w[self.head].rotation * self.head_local) - yaw(d);
+                Some((a + 540.0).rem_euclid(360.0) - 180.0)
+            })
+            .collect()
+    }
+
     /// Per frame of `m`: the head's facing against the hips' (yaw about
     /// +Y, degrees, -180 to 180).
     fn head_against_hips(&self, m: &Motion) -> Vec<f32> {
@@ -1220,14 +1247,31 @@ fn the_head_faces_where_the_hips_face() {
     // its first frame, the standing pose.
     let mut w = Vec::new();
     src.world_transforms(0, &mut w);
-    let src_yaw = Facing::of(source.map(), &w).head_against_hips(&src);
+    let src_facing = Facing::of(source.map(), &w);
+    let src_yaw = src_facing.head_against_hips(&src);
+    let src_ahead = src_facing.head_against_travel(&src, 1.0);
     let options = RetargetOptions {
         foot_ik: true,
         contacts: Some(contacts),
     };
     for (what, target) in user_characters("the_head_faces_where_the_hips_face") {
         let out = retarget(&src, &source, &target, &options).unwrap();
-        let yaw = Facing::of(target.map(), target.rest_world()).head_against_hips(&out);
+        let facing = Facing::of(target.map(), target.rest_world());
+        let yaw = facing.head_against_hips(&out);
+        // And where it walks: the head looks ahead.
+        let scale = target.hip_height() / source.hip_height();
+        let ahead = facing.head_against_travel(&out, scale);
+        eprintln!(
+            "{what}: head against the travel, 99th percentile {:.1} degrees (source {:.1})",
+            quantile_abs(&ahead, 0.99),
+            quantile_abs(&src_ahead, 0.99)
+        );
+        assert!(ahead.len() > 50, "{what}: walks on {} frames", ahead.len());
+        assert!(
+            quantile_abs(&ahead, 0.99) < quantile_abs(&src_ahead, 0.99) + 10.0,
+            "{what}: the head looks {:.1} degrees away from where it walks",
+            quantile_abs(&ahead, 0.99)
+        );
         eprintln!(
             "{what}: head against hips, 99th percentile {:.1} degrees (source {:.1})",
             quantile_abs(&yaw, 0.99),

@@ -141,33 +141,6 @@ pub fn plant_feet(
     }
 }
 
-/// The median of `v` (NaN when empty).
-fn median(mut v: Vec<f32>) -> f32 {
-    if v.is_empty() {
-        return f32::NAN;
-    }
-    v.sort_by(f32::total_cmp);
-    v[v.len() / 2]
-}
-
-/// How high a joint of the source stands when its foot is flat: its median
-/// height over the frames the foot is down, else (no contact) the 5th
-/// percentile of its height over the take.
-fn flat_height(heights: &[f32], down: &[bool]) -> f32 {
-    let planted: Vec<f32> = heights
-        .iter()
-        .zip(down)
-        .filter(|&(_, &d)| d)
-        .map(|(&h, _)| h)
-        .collect();
-    if !planted.is_empty() {
-        return median(planted);
-    }
-    let mut all = heights.to_vec();
-    all.sort_by(f32::total_cmp);
-    all.get(all.len() / 20).copied().unwrap_or(0.0)
-}
-
 /// Per foot, per frame: where the ankle goes.
 ///
 /// - Across the ground: through each contact (and the fades around it)
@@ -176,8 +149,8 @@ fn flat_height(heights: &[f32], down: &[bool]) -> f32 {
 ///   (a wide robot keeps its wide stance, the stride and the roll over the
 ///   heel and the toes still follow the source); elsewhere where the
 ///   transfer put it.
-/// - Up, on every frame: the target's flat ankle height (its rest) plus
-///   the source ankle's height above its own flat height, scaled (the
+/// - Up, on every frame: the target's ankle height standing (its rest)
+///   plus the source ankle's height above its own standing, scaled (the
 ///   heel strike and the toe-off keep their height and, the foot keeping
 ///   its transferred rotation, their pitch), raised where that would put
 ///   a point of the foot ([`Character::sole_points`]) below the ground or
@@ -190,7 +163,8 @@ fn foot_goals(
     pose: &Pose,
 ) -> [Vec<Option<Vec3>>; 2] {
     let travel = Travel::new(source, target);
-    let rest_ankle = target.rest_ankle_heights();
+    let rest_ankle =
+        Humanoid::FEET.map(|b| target.standing_world()[target.required(b)].translation.y);
     let n = motion.frame_count();
     let src_positions = motion.world_positions();
     let nj_s = motion.skeleton().len();
@@ -239,7 +213,10 @@ fn foot_goals(
         let src_at = |f: usize, j: usize| src_positions[f * nj_s + j];
         let heights = |j: usize| (0..n).map(|f| src_at(f, j).y).collect::<Vec<f32>>();
         let ankle_h = heights(src_ankle);
-        let flat_ankle = flat_height(&ankle_h, &contacts[k]);
+        // Heights count from where each rig's joint is standing (a rig
+        // onto itself is left where it is).
+        let standing = |c: &Character, j: usize| c.standing_world()[j].translation.y;
+        let flat_ankle = standing(source, src_ankle);
         // The toes, where both rigs have them: the source's above its flat
         // height, and the target's at rest.
         let toes = match (
@@ -248,8 +225,7 @@ fn foot_goals(
         ) {
             (Some(ts), Some(tt)) => {
                 let h = heights(ts);
-                let flat = flat_height(&h, &contacts[k]);
-                Some((h, flat, target.rest_world()[tt].translation.y))
+                Some((h, standing(source, ts), standing(target, tt)))
             }
             _ => None,
         };
