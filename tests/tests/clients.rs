@@ -177,6 +177,8 @@ struct CharacterOutput {
     objects: Vec<String>,
     /// The meshes on them.
     meshes: Vec<String>,
+    /// The node of the hips.
+    hips: String,
 }
 
 /// The sample walk on the test-made odd rig (`character_rig::odd_rig`) and
@@ -267,11 +269,17 @@ fn character_outputs(test: &str) -> Vec<CharacterOutput> {
                     if joint(n) { name(mesh) } else { name(n) }
                 })
                 .collect();
+            let hips = target
+                .map()
+                .get(fingerwalk_core::retarget::Humanoid::Hips)
+                .map(|j| motion.skeleton().joint(j).name.clone())
+                .expect("hips");
             CharacterOutput {
                 glb,
                 motion,
                 objects,
                 meshes,
+                hips,
             }
         })
         .collect()
@@ -320,7 +328,7 @@ fn blender_imports_the_walk_on_a_character() {
         // at the start (RobotExpressive's torso once was).
         let (first, last) = (&nodes[0], &nodes[nodes.len() - 1]);
         let flat = |v: fingerwalk_core::Vec3| fingerwalk_core::Vec3::new(v.x, 0.0, v.z);
-        let travel = flat(last["Hips"] - first["Hips"]);
+        let travel = flat(last[&out.hips] - first[&out.hips]);
         assert!(travel.length() > 2.0, "the hips travel {travel}");
         for o in out.objects.iter().filter(|o| out.meshes.contains(o)) {
             let moved = flat(last[o] - first[o]);

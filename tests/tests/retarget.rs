@@ -486,17 +486,17 @@ fn flat_ankle_error(
     let p = src.world_positions();
     let nj = src.skeleton().len();
     let mut worst = 0f32;
-    for k in 0..2 {
+    for (k, down) in contacts.iter().enumerate() {
         let ankle = source.map().get(Humanoid::FEET[k]).unwrap();
         let mut planted: Vec<f32> = (0..src.frame_count())
-            .filter(|&f| contacts[k][f])
+            .filter(|&f| down[f])
             .map(|f| p[f * nj + ankle].y)
             .collect();
         planted.sort_by(f32::total_cmp);
         let flat = planted[planted.len() / 2];
         let mut checked = 0;
         for f in 0..src.frame_count() {
-            if contacts[k][f] && (p[f * nj + ankle].y - flat).abs() < 0.005 {
+            if down[f] && (p[f * nj + ankle].y - flat).abs() < 0.005 {
                 worst = worst.max(height(f, k).abs());
                 checked += 1;
             }
@@ -1351,6 +1351,10 @@ fn the_models_knees_and_elbows_bend_about_their_hinges() {
     }
 }
 
+/// A vertex as it is skinned: its bones (joint, joint from mesh), their
+/// weights and its position in the mesh.
+type SkinnedVertex = ([(usize, glam::Mat4); 4], [f32; 4], Vec3);
+
 /// The points of a character's foot a user sees touch the ground, per
 /// frame of `m` (on its skeleton): the ankle, the toes and the toes' end
 /// (a joint below them or their end site) where it has them, and every
@@ -1360,7 +1364,7 @@ struct FootPoints {
     /// Per foot: joints, and points in their frames.
     joints: [Vec<(usize, Vec3)>; 2],
     /// Per foot: skinned vertices (bones, weights, position in the mesh).
-    vertices: [Vec<([(usize, glam::Mat4); 4], [f32; 4], Vec3)>; 2],
+    vertices: [Vec<SkinnedVertex>; 2],
     /// Per foot: the point at the front of the foot (the toes, else the
     /// foot's vertex farthest forward at rest), as a joint and a point.
     toe: [(usize, Vec3); 2],
@@ -1734,7 +1738,7 @@ fn a_gltf_character_keeps_its_meshes_and_textures_in_one_glb() {
         Some(bin.len() as u64)
     );
     let gltf = gltf::Gltf::open(&glb).unwrap();
-    let buffers = vec![gltf.blob.clone().unwrap()];
+    let buffers = [gltf.blob.clone().unwrap()];
     for image in gltf.document.images() {
         let gltf::image::Source::View { view, mime_type } = image.source() else {
             panic!("image {} names a file", image.index());
