@@ -251,6 +251,43 @@ fn takes_without_a_loop_are_one_line_errors_and_no_file() {
     assert!(!out.exists());
 }
 
+/// `v` (a part of the glTF document `doc`) with each accessor index (a
+/// primitive's attributes and indices, a skin's inverse bind matrices)
+/// replaced by what the accessor says of its data (type, component type,
+/// count, bounds), so that documents whose accessors are numbered
+/// differently compare.
+fn with_accessors(doc: &serde_json::Value, v: &serde_json::Value) -> serde_json::Value {
+    use serde_json::Value;
+    let accessor = |i: &Value| {
+        let mut a = i
+            .as_u64()
+            .map_or(Value::Null, |i| doc["accessors"][i as usize].clone());
+        if let Some(o) = a.as_object_mut() {
+            o.remove("bufferView");
+            o.remove("byteOffset");
+        }
+        a
+    };
+    match v {
+        Value::Object(map) => Value::Object(
+            map.iter()
+                .map(|(k, x)| {
+                    let x = match (k.as_str(), x) {
+                        ("attributes", Value::Object(a)) => {
+                            Value::Object(a.iter().map(|(n, i)| (n.clone(), accessor(i))).collect())
+                        }
+                        ("indices" | "inverseBindMatrices", i) => accessor(i),
+                        _ => with_accessors(doc, x),
+                    };
+                    (k.clone(), x)
+                })
+                .collect(),
+        ),
+        Value::Array(a) => Value::Array(a.iter().map(|x| with_accessors(doc, x)).collect()),
+        _ => v.clone(),
+    }
+}
+
 /// Equal JSON, numbers within 1e-12 (a JSON number read and written
 /// again may move by its last digit).
 fn json_close(a: &serde_json::Value, b: &serde_json::Value) -> bool {
@@ -314,8 +351,15 @@ fn cycle_onto_a_character() {
             let report = assert_ok("cycle --character", &fw(&args));
             assert!(report.contains("seam after closing"), "{report}");
             let (doc, orig) = (glb_json(&out), glb_json(character));
+            // Accessors are renumbered (the character's own animations
+            // went with their data): meshes and skins compare through what
+            // their accessors hold.
             for key in ["meshes", "skins", "materials", "nodes"] {
-                assert!(json_close(&doc[key], &orig[key]), "{key} changed");
+                let (a, b) = (
+                    with_accessors(&doc, &doc[key]),
+                    with_accessors(&orig, &orig[key]),
+                );
+                assert!(json_close(&a, &b), "{key} changed");
             }
             let anims = doc["animations"].as_array().unwrap();
             assert_eq!(anims.len(), 1);
