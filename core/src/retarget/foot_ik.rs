@@ -1,10 +1,11 @@
 //! The target's feet on the ground, on every frame (see [`foot_goals`]):
 //! through each contact the ankle follows the scaled source ankle (its
 //! roll over the heel and the toes included) at the target's own stance
-//! width, so a planted foot does not slide; on every frame its height is
-//! the target's rest ankle height plus the source's above its own flat
-//! height, scaled, raised where a point of the foot would go below the
-//! ground or the toes would clear it by less than the source's, scaled.
+//! width (a planted foot slides no more than the source's); on every
+//! frame its height is the target's standing ankle height plus the
+//! source's above its own standing height, scaled, raised where a point of
+//! the foot would go below the ground or the toes in the swing would clear
+//! it by less than the source's, scaled.
 //! Analytic two-bone IK on the leg puts the ankle there; the foot keeps
 //! its world orientation (the source's pitch). The hold across the ground
 //! fades in before and out after the contact over [`BLEND_FRAMES`] with a

@@ -14,7 +14,7 @@
 //!    keep their rest pose; every target bone keeps its own length (only
 //!    the hips are translated).
 //! 3. [`foot_ik`]: on every frame each ankle at the target's rest ankle
-//!    height plus the source's above its flat height, scaled, raised so
+//!    height plus the source's above its standing height, scaled, raised so
 //!    that no point of the foot ([`Character::sole_points`]) goes below the
 //!    ground; through the contacts (the take's, or detected on the source)
 //!    the ankle follows the scaled source's, by analytic two-bone IK on the
