@@ -334,12 +334,13 @@ impl Character {
         self.map.get(bone).unwrap_or(0)
     }
 
-    /// Height of the hips above y = 0 standing ([`Self::standing_world`]),
-    /// metres.
+    /// Height of the hips above y = 0 in the rest pose, metres: with the
+    /// legs straight (the dataset's skeleton rests with every bone along
+    /// +X, its hips at their straight-legged height; its standing pose
+    /// bends the knees), so that the ratio of two rigs' is that of their
+    /// legs.
     pub fn hip_height(&self) -> f32 {
-        self.standing_world[self.required(Humanoid::Hips)]
-            .translation
-            .y
+        self.rest_world[self.required(Humanoid::Hips)].translation.y
     }
 
     /// Height of each ankle (the foot joint), left then right, in the rest
