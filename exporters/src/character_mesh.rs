@@ -336,3 +336,81 @@ fn add_primitive(
     }
     Ok(())
 }
+
+/// The most vertices of a foot kept as its sole points ([`sole_points`]).
+const SOLE_POINTS: usize = 96;
+
+/// Per foot (left, right): the vertices of `mesh` that carry the foot
+/// (their heaviest bone, weighing more than half, a joint of the foot's
+/// subtree, the toes' too) and lie below the ankle at rest (at most
+/// [`SOLE_POINTS`], spread through the mesh, and the lowest), each as a
+/// joint (the foot, or
+/// the toes for a vertex on them) and a point in its frame. These stay
+/// above the ground when the character walks
+/// ([`fingerwalk_core::retarget::Character::with_sole_points`]).
+pub fn sole_points(mesh: &SkinnedMesh, character: &Character) -> [Vec<(usize, Vec3)>; 2] {
+    use fingerwalk_core::retarget::Humanoid;
+    let sk = character.skeleton();
+    let rest = character.rest_world();
+    let below = |j: usize, top: usize| {
+        let mut k = Some(j);
+        while let Some(i) = k {
+            if i == top {
+                return true;
+            }
+            k = sk.parent(i);
+        }
+        false
+    };
+    let toes_bone = [Humanoid::LeftToes, Humanoid::RightToes];
+    [0, 1].map(|k| {
+        let Some(foot) = character.map().get(Humanoid::FEET[k]) else {
+            return Vec::new();
+        };
+        let toes = character.map().get(toes_bone[k]);
+        // (carrying joint, point in its frame, point at rest)
+        let mut points: Vec<(usize, Vec3, Vec3)> = Vec::new();
+        let m = &mesh.mesh;
+        for (v, (joints, weights)) in m.positions.iter().zip(m.joints.iter().zip(&m.weights)) {
+            let Some((slot, _)) = joints
+                .iter()
+                .zip(weights)
+                .max_by(|a, b| a.1.total_cmp(b.1))
+                .filter(|(_, w)| **w > 0.5)
+            else {
+                continue;
+            };
+            let Some(bone) = mesh.palette.get(*slot as usize) else {
+                continue;
+            };
+            let j = bone.joint;
+            if j >= rest.len() || !below(j, foot) {
+                continue;
+            }
+            let carrier = match toes {
+                Some(t) if below(j, t) => t,
+                _ => foot,
+            };
+            let at_rest = rest[j].to_mat4() * bone.joint_from_mesh;
+            let p = at_rest.transform_point3(*v);
+            if !p.is_finite() {
+                continue;
+            }
+            points.push((carrier, rest[carrier].inverse().transform_point(p), p));
+        }
+        // The vertices below the ankle at rest, at most SOLE_POINTS of
+        // them, evenly through the mesh's order: a foot pitched up or down
+        // touches the ground with its tip or its heel, not only with what
+        // is lowest at rest.
+        let ankle = rest[foot].translation.y;
+        let low: Vec<&(usize, Vec3, Vec3)> = points.iter().filter(|p| p.2.y < ankle).collect();
+        let step = low.len().div_ceil(SOLE_POINTS).max(1);
+        let mut out: Vec<(usize, Vec3)> = low.iter().step_by(step).map(|p| (p.0, p.1)).collect();
+        // The lowest one too.
+        if let Some(p) = low.iter().min_by(|a, b| a.2.y.total_cmp(&b.2.y)) {
+            out.push((p.0, p.1));
+        }
+        out.dedup();
+        out
+    })
+}

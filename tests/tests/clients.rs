@@ -177,6 +177,8 @@ struct CharacterOutput {
     objects: Vec<String>,
     /// The meshes on them.
     meshes: Vec<String>,
+    /// The node of the hips.
+    hips: String,
 }
 
 /// The sample walk on the test-made odd rig (`character_rig::odd_rig`) and
@@ -200,6 +202,13 @@ fn character_outputs(test: &str) -> Vec<CharacterOutput> {
         };
         characters.push((robot, Some(0), options));
     }
+    // A .gltf with its .bin and textures beside it, written as one .glb.
+    if let Some(hero) = fingerwalk_tests::character_file(
+        test,
+        "quaternius-superhero/gltf/Superhero_Male_FullBody.gltf",
+    ) {
+        characters.push((hero, None, CharacterOptions::default()));
+    }
     let model = Model::builtin().expect("built-in model");
     let session = fingerwalk_core::session::Session::load(&root.join("samples/walk.fwalk.json"))
         .expect("sample session");
@@ -218,8 +227,12 @@ fn character_outputs(test: &str) -> Vec<CharacterOutput> {
             let glb = dir.join(format!("walk_on_{stem}.glb"));
             fingerwalk_exporters::character_glb::write(&path, skin, &motion, &glb)
                 .expect("write the walk into the character");
-            let (json, _) =
-                fingerwalk_tests::character_rig::glb_chunks(&std::fs::read(&path).expect("read"));
+            let bytes = std::fs::read(&path).expect("read");
+            let json: serde_json::Value = if bytes.starts_with(b"glTF") {
+                fingerwalk_tests::character_rig::glb_chunks(&bytes).0
+            } else {
+                serde_json::from_slice(&bytes).expect("glTF JSON")
+            };
             let nodes = json["nodes"].as_array().expect("nodes");
             let joint = |n: &serde_json::Value| {
                 n["name"]
@@ -256,11 +269,17 @@ fn character_outputs(test: &str) -> Vec<CharacterOutput> {
                     if joint(n) { name(mesh) } else { name(n) }
                 })
                 .collect();
+            let hips = target
+                .map()
+                .get(fingerwalk_core::retarget::Humanoid::Hips)
+                .map(|j| motion.skeleton().joint(j).name.clone())
+                .expect("hips");
             CharacterOutput {
                 glb,
                 motion,
                 objects,
                 meshes,
+                hips,
             }
         })
         .collect()
@@ -309,7 +328,7 @@ fn blender_imports_the_walk_on_a_character() {
         // at the start (RobotExpressive's torso once was).
         let (first, last) = (&nodes[0], &nodes[nodes.len() - 1]);
         let flat = |v: fingerwalk_core::Vec3| fingerwalk_core::Vec3::new(v.x, 0.0, v.z);
-        let travel = flat(last["Hips"] - first["Hips"]);
+        let travel = flat(last[&out.hips] - first[&out.hips]);
         assert!(travel.length() > 2.0, "the hips travel {travel}");
         for o in out.objects.iter().filter(|o| out.meshes.contains(o)) {
             let moved = flat(last[o] - first[o]);
@@ -444,6 +463,14 @@ fn gltf_validator_passes_the_walk_on_a_character() {
             .lines()
             .filter(|l| l.trim_start().starts_with("warning:"))
             .collect();
+        // Nothing the file carries is unused (the character's own
+        // animations went with their data).
+        assert!(
+            !run.output.contains("UNUSED_OBJECT"),
+            "{}: unused data:\n{}",
+            out.glb.display(),
+            tail(&run.output)
+        );
         let odd_rig = out.glb.ends_with("walk_on_odd_rig.glb");
         assert!(
             (odd_rig && warnings.is_empty() && run.success)
