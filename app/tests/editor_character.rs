@@ -327,3 +327,39 @@ fn the_chosen_character_is_opened_again_in_the_next_run() {
     assert!(status.contains("tall.glb"), "{status}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_gltf_character_exported_as_glb_keeps_its_own_meshes() {
+    // A .gltf with its .bin beside it, as Godot and Unreal packs ship
+    // characters: the export is one .glb with the character's own meshes
+    // and skins, as `fingerwalk synth --character` writes it.
+    let dir = scratch("character-gltf");
+    let character = dir.join("tall.gltf");
+    let (json, bin) =
+        fingerwalk_exporters::gltf_writer::to_gltf(&tall_fixture(), "tall.bin").expect("export");
+    // Its mesh renamed, so that the character's own mesh tells itself
+    // apart from the body fingerwalk would generate for its skeleton.
+    let mut own: serde_json::Value = serde_json::from_str(&json).expect("its JSON");
+    own["meshes"][0]["name"] = "the character's own body".into();
+    std::fs::write(&character, own.to_string()).expect("write the .gltf");
+    std::fs::write(dir.join("tall.bin"), &bin).expect("write the .bin");
+    let mut h = synthesized(walk(3.0));
+    choose(&mut h, &character);
+    let status = status_text(&h);
+    assert!(status.starts_with("character: tall.gltf"), "{status}");
+    let out = dir.join("on_tall.glb");
+    let r = export_through_dialog(&mut h, &out).expect("an outcome");
+    assert!(r.is_ok(), "{r:?}");
+    let doc = glb_json(&out);
+    assert!(
+        own["meshes"].as_array().is_some_and(|m| !m.is_empty()),
+        "the fixture has meshes"
+    );
+    assert_eq!(doc["meshes"], own["meshes"], "the character's own meshes");
+    assert_eq!(doc["skins"], own["skins"], "and its skins");
+    assert!(
+        doc["buffers"][0]["uri"].is_null(),
+        "everything embedded: {}",
+        doc["buffers"]
+    );
+}

@@ -78,11 +78,14 @@ impl LoadedCharacter {
         )?)
     }
 
-    /// Whether an export to `format` keeps the character's own meshes (a
-    /// `.glb` character written as `.glb`).
+    /// Whether an export to `format` keeps the character's own meshes,
+    /// materials and textures: a `.glb` or `.gltf` character written as
+    /// `.glb` (one file, a `.gltf`'s buffers and images embedded), as the
+    /// command line does.
     pub fn keeps_meshes(&self, format: fingerwalk_exporters::export::Format) -> bool {
         format == fingerwalk_exporters::export::Format::Glb
-            && FileKind::Glb.matches(&self.choice.path)
+            && (FileKind::Glb.matches(&self.choice.path)
+                || FileKind::Gltf.matches(&self.choice.path))
     }
 
     /// One live pose on this character, without foot IK (the contacts
