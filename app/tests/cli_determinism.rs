@@ -42,11 +42,19 @@ fn machines() -> Vec<(&'static str, Vec<(&'static str, String)>)> {
     ]
 }
 
-fn samples() -> Vec<PathBuf> {
-    let mut v: Vec<PathBuf> = std::fs::read_dir(workspace_root().join("samples"))
+/// The sample sessions, each with its name.
+fn samples() -> Vec<(String, PathBuf)> {
+    let mut v: Vec<(String, PathBuf)> = std::fs::read_dir(workspace_root().join("samples"))
         .unwrap()
         .map(|e| e.unwrap().path())
-        .filter(|p| p.to_string_lossy().ends_with(".fwalk.json"))
+        .filter_map(|p| {
+            let name = p
+                .file_name()?
+                .to_string_lossy()
+                .strip_suffix(".fwalk.json")?
+                .to_string();
+            Some((name, p))
+        })
         .collect();
     v.sort();
     assert!(v.len() >= 4, "the sample sessions");
@@ -77,12 +85,7 @@ fn synth(session: &Path, out: &Path, env: &[(&str, String)], portable: bool) -> 
 fn exports_on_other_cpus_stay_within_the_stated_tolerance() {
     let dir = scratch_dir("determinism-cross-cpu");
     let mut differed = 0;
-    for session in samples() {
-        let stem = session
-            .file_name()
-            .unwrap()
-            .to_string_lossy()
-            .replace(".fwalk.json", "");
+    for (stem, session) in samples() {
         let here = dir.join(format!("{stem}_here.glb"));
         let first = synth(&session, &here, &[], false);
         let again = synth(&session, &dir.join(format!("{stem}_again.glb")), &[], false);
@@ -122,12 +125,7 @@ fn exports_on_other_cpus_stay_within_the_stated_tolerance() {
 #[test]
 fn portable_exports_are_the_same_bytes_whatever_the_cpu() {
     let dir = scratch_dir("determinism-portable");
-    for session in samples() {
-        let stem = session
-            .file_name()
-            .unwrap()
-            .to_string_lossy()
-            .replace(".fwalk.json", "");
+    for (stem, session) in samples() {
         let want = synth(&session, &dir.join(format!("{stem}_p.glb")), &[], true);
         for (name, env) in machines() {
             let got = synth(

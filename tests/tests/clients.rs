@@ -464,12 +464,21 @@ fn gltf_validator_passes_the_walk_on_a_character() {
             .filter(|l| l.trim_start().starts_with("warning:"))
             .collect();
         // Nothing the file carries is unused (the character's own
-        // animations went with their data).
+        // animations went with their data), but for vertex attributes of
+        // the character's own meshes that its materials do not read (the
+        // Quaternius characters ship UV sets 1 to 3 unused): those are
+        // its data, kept as it ships them.
+        let unused: Vec<&str> = run
+            .output
+            .lines()
+            .filter(|l| l.contains("UNUSED_OBJECT"))
+            .filter(|l| !(l.contains("/meshes/") && l.contains("/attributes/")))
+            .collect();
         assert!(
-            !run.output.contains("UNUSED_OBJECT"),
+            unused.is_empty(),
             "{}: unused data:\n{}",
             out.glb.display(),
-            tail(&run.output)
+            unused.join("\n")
         );
         let odd_rig = out.glb.ends_with("walk_on_odd_rig.glb");
         assert!(

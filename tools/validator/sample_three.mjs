@@ -21,6 +21,12 @@ import path from 'node:path';
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
 
+// GLTFLoader reads a file's embedded images through the browser's `self.URL`
+// and image decoders. Node has neither: `self` stands in for the first, and
+// a texture that cannot be decoded is left out (the loader says so and goes
+// on), which changes no node's position.
+globalThis.self ??= globalThis;
+
 function parse(loader, data, dir) {
   return new Promise((resolve, reject) => loader.parse(data, dir, resolve, reject));
 }
