@@ -288,3 +288,63 @@ fn the_pad_shows_how_to_walk_forward() {
     }
     assert!(h.state().rt.pad.hint_shown, "three steps on the spot");
 }
+
+#[test]
+fn the_pad_follows_the_fingers_when_asked() {
+    let mut h = harness(Some(walk(3.0)));
+    step_until(&mut h, "the model", |a| a.rt.model.is_some());
+    h.step();
+    assert!(!h.state().follow_fingers, "off by default");
+    h.get_by_label("Pad follows the fingers (table walk)")
+        .click();
+    h.step();
+    assert!(h.state().follow_fingers, "the checkbox sets the preference");
+    h.get_by_label("Record").click();
+    h.step();
+    h.step();
+    let geo = h.state().rt.pad.geometry.expect("the pad");
+    let at = |x: f32, y: f32| geo.screen_from_pad(Vec2::new(x, y));
+    // Four steps further and further up the pad, as across a table, the
+    // planted fingers not moving: each new step overlaps the last.
+    for (k, y) in [(1, -0.03), (2, -0.01), (3, 0.01), (4, 0.03)] {
+        let x = if k % 2 == 0 { 0.012 } else { -0.01 };
+        touch(&mut h, k, TouchPhase::Start, at(x, y));
+        if k > 1 {
+            let (px, py) = if k % 2 == 0 {
+                (-0.01, y - 0.02)
+            } else {
+                (0.012, y - 0.02)
+            };
+            for _ in 0..3 {
+                h.step();
+            }
+            touch(&mut h, k - 1, TouchPhase::End, at(px, py));
+        }
+        for _ in 0..8 {
+            h.step();
+        }
+    }
+    touch(&mut h, 4, TouchPhase::End, at(0.012, 0.03));
+    h.step();
+    h.get_by_label("Stop").click();
+    h.step();
+    let app = h.state();
+    assert!(!app.is_recording());
+    let s = app.session();
+    let contacts: Vec<_> = s
+        .contacts(Foot::Left)
+        .iter()
+        .chain(s.contacts(Foot::Right))
+        .collect();
+    assert_eq!(contacts.len(), 4, "every step recorded");
+    // The recording read the still fingers in the pad frame that follows
+    // them: the planted feet slide back, so the take walks forward.
+    let slid: f32 = contacts
+        .iter()
+        .map(|c| {
+            c.samples.first().map_or(0.0, |a| a.pad_position.y)
+                - c.samples.last().map_or(0.0, |b| b.pad_position.y)
+        })
+        .sum();
+    assert!(slid > 0.2, "the planted feet slid back {slid} m in all");
+}

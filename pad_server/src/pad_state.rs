@@ -69,6 +69,7 @@ impl PadState {
                 start_yaw_rad: 0.0,
                 name: String::new(),
                 origin_secs: event.time_secs,
+                follow_fingers: false,
             })
         });
         shadow.handle(event);

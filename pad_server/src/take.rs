@@ -46,6 +46,7 @@ impl Take {
                 start_yaw_rad: 0.0,
                 name: self.name.clone(),
                 origin_secs: event.time_secs,
+                follow_fingers: false,
             })
         });
         recorder.handle(event);

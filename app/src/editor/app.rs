@@ -271,6 +271,9 @@ pub struct EditorApp {
     pub alternate_feet: bool,
     /// A take starts when Record is pressed, not at the first touch.
     pub keep_lead_in: bool,
+    /// The pad follows the fingers: steps placed further up the pad walk
+    /// forward, as on a table (`RecorderConfig::follow_fingers`).
+    pub follow_fingers: bool,
     pub export_settings: ExportSettings,
     pub timeline_view: TimelineView,
     /// The Character menu's choice (None: the built-in body), opened
@@ -292,6 +295,7 @@ impl Default for EditorApp {
             auto_resynthesize: true,
             alternate_feet: false,
             keep_lead_in: false,
+            follow_fingers: false,
             export_settings: ExportSettings::default(),
             timeline_view: TimelineView::default(),
             character: None,

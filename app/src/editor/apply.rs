@@ -220,6 +220,11 @@ impl EditorApp {
                 Toggle::AutoResynthesize => self.auto_resynthesize = on,
                 Toggle::AlternateFeet => self.alternate_feet = on,
                 Toggle::KeepLeadIn => self.keep_lead_in = on,
+                Toggle::FollowFingers => {
+                    self.follow_fingers = on;
+                    // The trails are drawn in the new pad frame.
+                    rt.practice = None;
+                }
                 Toggle::ShowReference => rt.show_reference = on && rt.reference.is_some(),
                 Toggle::PlayLoop => self.play_loop(on),
             },

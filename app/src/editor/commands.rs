@@ -63,6 +63,8 @@ pub enum Toggle {
     ShowReference,
     /// A take starts when Record is pressed, not at the first touch.
     KeepLeadIn,
+    /// The pad follows the fingers (table walk).
+    FollowFingers,
     /// Play the loop region on repeat from its start (the walk-cycle
     /// preview); off stops it.
     PlayLoop,

@@ -150,6 +150,7 @@ impl EditorApp {
             start_yaw_rad: 0.0,
             name: String::new(),
             origin_secs: now,
+            follow_fingers: self.follow_fingers,
         }
     }
 

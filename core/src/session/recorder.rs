@@ -45,6 +45,15 @@ pub const STRIP_FRACTION: f32 = 0.16;
 /// Pad metres of horizontal steering-finger motion per radian of turn: a
 /// 10 cm swipe across the strip turns about 90 degrees.
 pub const STEER_RAD_PER_PAD_M: f32 = 15.0;
+/// Follow mode: the pad origin moves towards the feet's midpoint with this
+/// time constant (seconds), under half a finger-walk step, so that it has
+/// mostly caught up by the next step and moves while a foot is down.
+pub const FOLLOW_TAU_SECS: f32 = 0.2;
+/// Follow mode: a foot landing after no foot was down for this long
+/// (seconds), or the take's first, starts afresh: the origin jumps to its
+/// height, so that lifting both fingers and placing them lower (the pad's
+/// top reached) goes on walking instead of walking back.
+pub const FOLLOW_RESET_SECS: f32 = 0.4;
 /// A steering key is written at most every this many frames while turning.
 const KEY_EVERY_FRAMES: usize = 3;
 /// Yaw changes smaller than this (radians) write no key.
@@ -65,6 +74,17 @@ pub struct RecorderConfig {
     /// When the take starts, on the input source's clock (seconds): event
     /// times are counted from here.
     pub origin_secs: f64,
+    /// The pad follows the fingers (table walk): positions are read in a
+    /// pad frame whose origin moves towards the midpoint of the two feet's
+    /// latest contact positions (the recorder's `Follow`), so that steps
+    /// placed further up the pad walk forward, as fingers walk across a
+    /// table, where on the plain pad (false, a treadmill) they march in
+    /// place and a planted finger must slide back to walk. The session is written in
+    /// the ordinary treadmill coordinates either way: a finger that stays
+    /// put while the origin moves up reads as a planted foot sliding back,
+    /// so synthesis and export need nothing of it. The touch log keeps the
+    /// raw positions.
+    pub follow_fingers: bool,
 }
 
 /// What a pointer did.
@@ -125,6 +145,40 @@ struct Finger {
 struct OpenContact {
     start_secs: f32,
     samples: Vec<PadSample>,
+    /// The finger's latest position on the pad (pad metres, before the
+    /// follow mode's origin and the pad-to-ground scale).
+    raw_pad_m: Vec2,
+}
+
+/// The pad frame of follow mode ([`RecorderConfig::follow_fingers`]):
+/// its origin `o(t)` on the pad (pad metres) moves towards the midpoint of
+/// the two feet's latest contact positions with time constant
+/// [`FOLLOW_TAU_SECS`], and a finger at `p` reads at `p - o(t)`. Walking
+/// on a table, each new foot lands further up; the midpoint moves up by
+/// half a step, the origin after it, and the planted finger, still on the
+/// table, reads as sliding back by as much: what the treadmill pad asks
+/// the user to do by hand, so the body travels as far as the fingers.
+/// On a treadmill walk the midpoint stays near the pad's centre, so the
+/// origin only sways about it and the travel is kept over a walk.
+#[derive(Clone, Debug, Default)]
+struct Follow {
+    origin: Vec2,
+    /// Each foot's latest contact position (pad metres, raw), since the
+    /// last fresh start.
+    latest: [Option<Vec2>; 2],
+    /// The take time the origin was moved to.
+    time_secs: f32,
+    /// When the last foot lifted (None: never).
+    last_up_secs: Option<f32>,
+}
+
+impl Follow {
+    fn target(&self) -> Option<Vec2> {
+        match self.latest {
+            [Some(l), Some(r)] => Some(0.5 * (l + r)),
+            _ => None,
+        }
+    }
 }
 
 /// A take being recorded.
@@ -142,6 +196,8 @@ pub struct Recorder {
     /// Frames handed out so far (frame 0 is the start pose, never stepped).
     frames_out: usize,
     last_time_secs: f32,
+    /// Follow mode's pad frame (None: the plain treadmill pad).
+    follow: Option<Follow>,
 }
 
 impl Recorder {
@@ -153,7 +209,6 @@ impl Recorder {
         };
         Self {
             keys: vec![SteeringKey::new(0.0, yaw, Interpolation::Smooth)],
-            config,
             fingers: BTreeMap::new(),
             open: [None, None],
             closed: [Vec::new(), Vec::new()],
@@ -163,6 +218,8 @@ impl Recorder {
             touch_log: Vec::new(),
             frames_out: 1,
             last_time_secs: 0.0,
+            follow: config.follow_fingers.then(Follow::default),
+            config,
         }
     }
 
@@ -208,7 +265,7 @@ impl Recorder {
     /// replaced by the last one).
     pub fn handle(&mut self, event: &PadEvent) {
         let t = self.clock(self.take_time(event.time_secs));
-        let scale = self.config.pad_to_ground_scale;
+        self.follow_to(t);
         let finger = event.pointer;
         let pad_m = event.pad_m();
         match event.phase {
@@ -227,6 +284,8 @@ impl Recorder {
                 );
                 if let Role::Foot(f) = role {
                     let k = f.index();
+                    self.follow_landing(f, t, pad_m);
+                    let ground_m = self.ground_m(pad_m);
                     // Contacts of a foot may not touch: start just after the
                     // previous one if a finger re-lands at once.
                     let after_prev = self.closed[k].last().map_or(0.0, |c| c.end_secs + 1e-3);
@@ -235,8 +294,9 @@ impl Recorder {
                         start_secs: start,
                         samples: vec![PadSample {
                             time_secs: start,
-                            pad_position: pad_m * scale,
+                            pad_position: ground_m,
                         }],
+                        raw_pad_m: pad_m,
                     });
                 }
             }
@@ -249,7 +309,7 @@ impl Recorder {
                 };
                 self.log(t, finger, TouchPhase::Move, pad_m);
                 match state.role {
-                    Role::Foot(f) => self.sample(f, t, pad_m * scale),
+                    Role::Foot(f) => self.sample(f, t, pad_m),
                     Role::Steering => {
                         let dx = pad_m.x - state.last_pad_m.x;
                         // Moving right turns right (negative yaw).
@@ -287,8 +347,11 @@ impl Recorder {
     fn lift(&mut self, t: f32, finger: u64, state: Finger, pad_m: Vec2) {
         self.log(t, finger, TouchPhase::Up, pad_m);
         if let Role::Foot(f) = state.role {
-            self.sample(f, t, pad_m * self.config.pad_to_ground_scale);
+            self.sample(f, t, pad_m);
             self.close(f, t);
+            if let Some(follow) = &mut self.follow {
+                follow.last_up_secs = Some(t);
+            }
         }
     }
 
@@ -297,6 +360,7 @@ impl Recorder {
     /// starts at frame 0), each with the target facing to steer towards.
     pub fn advance(&mut self, time_secs: f64) -> Vec<(InputFrame, f32)> {
         let t = self.clock(self.take_time(time_secs));
+        self.follow_to(t);
         let fps = self.config.fps;
         let mut out = Vec::new();
         while (self.frames_out as f32) / fps <= t {
@@ -325,6 +389,7 @@ impl Recorder {
         let fps = self.config.fps;
         let t = self.clock(self.take_time(time_secs)).max(1.0 / fps);
         self.last_time_secs = t;
+        self.follow_to(t);
         for (finger, state) in std::mem::take(&mut self.fingers) {
             self.lift(t, finger, state, state.last_pad_m);
         }
@@ -407,10 +472,72 @@ impl Recorder {
         }
     }
 
-    fn sample(&mut self, foot: Foot, t: f32, ground_m: Vec2) {
+    /// A position on the pad (pad metres) as the session holds it: in the
+    /// follow mode's pad frame, then in ground metres.
+    fn ground_m(&self, pad_m: Vec2) -> Vec2 {
+        let origin = self.follow.as_ref().map_or(Vec2::ZERO, |f| f.origin);
+        (pad_m - origin) * self.config.pad_to_ground_scale
+    }
+
+    /// Follow mode: a foot lands at `pad_m` (raw) at `t`. The take's
+    /// first landing, or one after no foot was down for
+    /// [`FOLLOW_RESET_SECS`], starts afresh: the origin jumps to its
+    /// height and the other foot's latest position is forgotten.
+    fn follow_landing(&mut self, foot: Foot, t: f32, pad_m: Vec2) {
+        let none_down = self.open.iter().all(Option::is_none);
+        let Some(follow) = &mut self.follow else {
+            return;
+        };
+        let fresh = none_down
+            && follow
+                .last_up_secs
+                .is_none_or(|up| t - up >= FOLLOW_RESET_SECS);
+        if fresh {
+            follow.origin.y = pad_m.y;
+            follow.latest = [None, None];
+        }
+        follow.latest[foot.index()] = Some(pad_m);
+    }
+
+    /// Follow mode: moves the origin on to take time `t`, frame by frame,
+    /// and samples each foot that is down at every frame on the way, so
+    /// that a finger held still reads as sliding while the origin moves.
+    fn follow_to(&mut self, t: f32) {
+        let step = 1.0 / self.config.fps;
+        loop {
+            let Some(follow) = &mut self.follow else {
+                return;
+            };
+            let Some(target) = follow.target().filter(|_| follow.time_secs < t) else {
+                follow.time_secs = follow.time_secs.max(t);
+                return;
+            };
+            let mut next = ((follow.time_secs / step).floor() + 1.0) * step;
+            if next <= follow.time_secs {
+                next = follow.time_secs + step;
+            }
+            let next = next.min(t);
+            let dt = next - follow.time_secs;
+            follow.origin += (target - follow.origin) * (1.0 - (-dt / FOLLOW_TAU_SECS).exp());
+            follow.time_secs = next;
+            for foot in [Foot::Left, Foot::Right] {
+                if let Some(raw) = self.open[foot.index()].as_ref().map(|c| c.raw_pad_m) {
+                    self.sample(foot, next, raw);
+                }
+            }
+        }
+    }
+
+    /// Adds a sample of `foot` at `t` at pad position `pad_m` (raw).
+    fn sample(&mut self, foot: Foot, t: f32, pad_m: Vec2) {
+        let ground_m = self.ground_m(pad_m);
         let Some(c) = self.open[foot.index()].as_mut() else {
             return;
         };
+        c.raw_pad_m = pad_m;
+        if let Some(follow) = &mut self.follow {
+            follow.latest[foot.index()] = Some(pad_m);
+        }
         let t = t.max(c.start_secs);
         match c.samples.last_mut() {
             Some(last) if last.time_secs >= t => last.pad_position = ground_m,

@@ -14,6 +14,17 @@ pub fn pad_panel_ui(ui: &mut egui::Ui, app: &mut EditorApp, now: f64, cmds: &mut
     {
         cmds.push(Command::Set(Toggle::AlternateFeet, alternate));
     }
+    let mut follow = app.follow_fingers;
+    if ui
+        .checkbox(&mut follow, "Pad follows the fingers (table walk)")
+        .on_hover_text(
+            "Steps placed further up the pad walk forward, as fingers walk across a table; \
+             off, the pad is a treadmill: slide the planted finger back to walk",
+        )
+        .changed()
+    {
+        cmds.push(Command::Set(Toggle::FollowFingers, follow));
+    }
     let modal = app.modal_open();
     let rt = &mut app.rt;
     let session = rt.doc.session();

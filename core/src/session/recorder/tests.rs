@@ -10,6 +10,7 @@ fn config() -> RecorderConfig {
         start_yaw_rad: 0.0,
         name: "test".into(),
         origin_secs: 0.0,
+        follow_fingers: false,
     }
 }
 
@@ -243,4 +244,67 @@ fn a_finger_down_at_the_end_is_lifted_there() {
     // An empty take is at least one frame long.
     let s = rec().finish(0.0).expect("empty take");
     assert!(s.duration_secs() >= 1.0 / 30.0 - 1e-6);
+}
+
+fn follow() -> Recorder {
+    Recorder::new(RecorderConfig {
+        follow_fingers: true,
+        ..config()
+    })
+}
+
+#[test]
+fn follow_mode_reads_a_still_planted_finger_as_sliding_back() {
+    let mut r = follow();
+    // The first foot lands low on the pad: a fresh start reads it at the
+    // root's height.
+    r.handle(&down(1, -0.01, -0.03, 0.0));
+    let [left, _] = r.feet_down();
+    assert!((left.expect("down") - Vec2::new(-0.1, 0.0)).length() < 1e-5);
+    // The second lands 2 cm further up; the first stays put on the pad
+    // and no move event comes, yet the origin moves up to their midpoint.
+    r.handle(&down(2, 0.01, -0.01, 0.3));
+    r.advance(0.6);
+    let [left, right] = r.feet_down();
+    let (left, right) = (left.expect("down"), right.expect("down"));
+    // Most of the way (0.3 s, 1.5 time constants) to the midpoint, 1 cm
+    // above the first foot (0.1 m on the ground).
+    assert!(left.y < -0.05 && left.y > -0.1, "{left}");
+    assert!(right.y > 0.1 && right.y < 0.15, "{right}");
+    r.handle(&up(1, -0.01, -0.03, 0.7));
+    r.handle(&up(2, 0.01, -0.01, 1.0));
+    let s = r.finish(1.0).expect("session");
+    let c = &s.contacts(Foot::Left)[0];
+    assert!(c.samples.len() > 10, "sampled every frame while it moved");
+    let slid = c.samples[0].pad_position.y - c.samples.last().expect("samples").pad_position.y;
+    assert!(slid > 0.08, "slid back {slid}");
+    // The touch log keeps the raw positions.
+    let log = s.touch_log().expect("log");
+    assert!(
+        log.iter()
+            .all(|e| (e.pad_position.y + 0.03).abs() < 1e-6
+                || (e.pad_position.y + 0.01).abs() < 1e-6)
+    );
+}
+
+#[test]
+fn follow_mode_starts_afresh_after_a_pause_and_is_off_by_default() {
+    assert!(!config().follow_fingers);
+    let mut r = follow();
+    r.handle(&down(1, -0.01, 0.0, 0.0));
+    r.handle(&down(2, 0.01, 0.04, 0.2));
+    r.handle(&up(1, -0.01, 0.0, 0.5));
+    r.handle(&up(2, 0.01, 0.04, 0.8));
+    // The top of the pad reached: both lifted for a while, placed lower.
+    r.handle(&down(3, -0.01, -0.04, 1.5));
+    let [left, _] = r.feet_down();
+    // Read at the root's height, not 6 cm behind: no walking back.
+    assert!(left.expect("down").y.abs() < 1e-5, "{left:?}");
+    // The plain pad reads positions as they are.
+    let mut plain = rec();
+    plain.handle(&down(1, -0.01, -0.03, 0.0));
+    plain.handle(&down(2, 0.01, -0.01, 0.3));
+    plain.advance(0.6);
+    let [left, _] = plain.feet_down();
+    assert!((left.expect("down") - Vec2::new(-0.1, -0.3)).length() < 1e-5);
 }
