@@ -2,9 +2,10 @@
 //! and `fingerwalk synth DIR -o OUTDIR [--format glb|gltf|bvh] [--jobs N]`:
 //! every `*.fwalk.json` of a folder, synthesized on every core.
 //!
-//! The batch is a work queue: each thread owns one [`Model`] (its run
-//! functions take `&mut self`) and takes the next session when it is done,
-//! so long and short takes share the cores evenly. A take's motion is
+//! The batch is a work queue: the threads share one [`Model`] read-only
+//! (each take runs its own [`fingerwalk_core::synth::Stream`]) and each
+//! takes the next session when it is done, so long and short takes share
+//! the cores evenly. A take's motion is
 //! written and dropped before the next is read, so memory stays flat
 //! however many takes the folder holds. A take that fails is reported with
 //! its name and the others go on; the exit status is 1 at the end if any

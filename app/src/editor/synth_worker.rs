@@ -1,5 +1,5 @@
 //! The synthesis thread. It owns the [`Model`] (a live [`Stream`] borrows
-//! it mutably, which a UI struct cannot hold across frames) and runs both
+//! it, which a UI struct cannot hold across frames) and runs both
 //! kinds of work off the UI thread: the whole take after an edit (with
 //! progress, superseded by newer requests) and the live stream while
 //! recording (one step per recorded frame).

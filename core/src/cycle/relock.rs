@@ -1,8 +1,9 @@
-//! Locking the feet again after a seam was closed: the same lock as
-//! [`crate::synth::foot_lock`] (through each contact the foot's ground
-//! point held at its mean, fading over [`BLEND_FRAMES`] on either side, by
-//! two-bone IK with the foot keeping its world orientation), with the IK
-//! solved in double precision. The loop's feet are already locked almost
+//! Locking the feet again after a seam was closed: through each contact
+//! the foot's ground point is held at its mean, fading linearly over
+//! [`BLEND_FRAMES`] on either side, by two-bone IK with the foot keeping
+//! its world orientation, solved in double precision. It is simpler than
+//! [`crate::synth::foot_lock`] (no rolling sole, no velocity-carrying
+//! smoothstep fades): the two are to become one foot lock with options. The loop's feet are already locked almost
 //! everywhere, so most corrections are a fraction of a millimetre, and in
 //! single precision the `acos` of a nearly straight leg would turn them
 //! into jitter of the same size (foot skate the source did not have).

@@ -59,11 +59,9 @@ pub fn foot_lock(motion: &Motion, rig: &Rig, contacts: &[Vec<bool>; 2]) -> crate
 /// (on average over the contact), so that a foot lands where the finger
 /// (or an edit on the timeline) put it: `spots[k][f]` is foot `k`'s pad
 /// position at frame `f` in the world (through the body's character frame
-/// at `f`). Measured on the validation takes (from the mocap start, the
-/// 12-15 model): foot placement error 1.38 cm held where the network put
-/// the foot, 0.88 halfway to the pad, 0.62 at the pad; MPJPE 3.25, 3.20,
-/// 3.18 cm; the ankle jumps at contact changes the same (0.91x of the
-/// mocap's largest).
+/// at `f`). Holding the pad's spot, rather than where the network put the
+/// foot, is what lowers the foot placement error (the figures for each
+/// model are in models/README.md).
 #[allow(clippy::needless_range_loop)] // frame indices address several arrays
 pub fn foot_lock_to(
     motion: &Motion,
@@ -174,9 +172,8 @@ pub const PIVOT_BAND_M: f32 = 0.01;
 /// The heel is the point under the ankle at the toes' height in the
 /// contact's flattest frame, carried with the foot's rotation. A finger
 /// holds still, but a real foot's mid-point rolls forward some centimetres
-/// through a step; held still, the legs were posed off the mocap's (MPJPE
-/// 3.13 cm on the validation takes against 3.00 with the roll, see
-/// models/README.md).
+/// through a step; held still, the legs are posed off the mocap's (the
+/// MPJPE with and without the roll is in models/README.md).
 fn sole_roll(world: &[Vec<Rigid>], ankle: usize, toe: usize, a: usize, b: usize) -> Vec<Vec3> {
     let frames = &world[a..b];
     let ankles: Vec<Vec3> = frames.iter().map(|w| w[ankle].translation).collect();
