@@ -141,6 +141,34 @@ fn synth_onto_a_character() {
     assert!(back.frame_count() > 30);
 }
 
+#[test]
+fn no_command_writes_over_the_character() {
+    // `-o` naming the character itself would replace the user's only copy:
+    // `synth`, `cycle` and `retarget` all refuse it before anything runs.
+    let dir = scratch_dir("cli-character-overwrite");
+    let character = mixamo_character(&dir);
+    let before = std::fs::read(&character).unwrap();
+    let input = dir.join("walk.bvh");
+    std::fs::write(&input, walking_bvh(40)).unwrap();
+    for (what, args) in [
+        ("synth", vec!["synth", "samples/walk.fwalk.json"]),
+        ("cycle", vec!["cycle", "samples/walk.fwalk.json"]),
+        ("retarget", vec!["retarget", s(&input)]),
+    ] {
+        let mut args = args;
+        args.extend(["--character", s(&character), "-o", s(&character)]);
+        let o = fw(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{what}: {:?}: {err}", o.status);
+        assert_eq!(err.trim().lines().count(), 1, "{what}: one line: {err}");
+        assert!(err.contains("refusing to overwrite"), "{what}: {err}");
+        assert!(
+            std::fs::read(&character).unwrap() == before,
+            "{what}: the character file changed"
+        );
+    }
+}
+
 /// A glTF of nodes only (no buffers): `skins` is a list of joint lists.
 fn hand_gltf(dir: &Path, name: &str, names: &[&str], skins: &[&[usize]]) -> PathBuf {
     let nodes: Vec<serde_json::Value> = names

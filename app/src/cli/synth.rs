@@ -58,31 +58,32 @@ pub fn run(a: Args<'_>) -> anyhow::Result<()> {
         );
     }
     let format = Format::motion_file_from_path(a.output)?;
+    if let Some(t) = &a.character {
+        // As `cycle` and `retarget` refuse: the output would replace the
+        // user's character file.
+        super::export::refuse_overwriting_input(t.character, a.output)?;
+    }
     let session = Session::load(a.session)?;
     // The character is read before the synthesis: a bad one fails fast.
     let character = a.character.map(|t| t.load()).transpose()?;
     let load_start = Instant::now();
     let model = model_arg::load(a.model)?;
     let load_time = load_start.elapsed();
-    let mut result = synthesize(&model, &session, a.session, a.raw)?;
-    if let Some(target) = &character {
-        // The session's contacts hold the feet on the character too.
-        let contacts: [Vec<bool>; 2] = result.contacts();
-        result.cleaned =
-            super::retarget::onto_character(&result.cleaned, target, Some(contacts.clone()))?;
-        result.raw = super::retarget::onto_character(&result.raw, target, Some(contacts))?;
-    }
-    let written = match &a.character {
-        Some(target) => {
+    let result = synthesize(&model, &session, a.session, a.raw)?;
+    let written = match (&a.character, &character) {
+        (Some(target), Some(loaded)) => {
+            // Only the motion that is written goes onto the character; the
+            // session's contacts hold its feet.
+            let motion = if a.raw { &result.raw } else { &result.cleaned };
+            let motion = super::retarget::onto_character(motion, loaded, Some(result.contacts()))?;
             let options = ExportOptions {
                 format,
                 fps: a.fps,
                 ..Default::default()
             };
-            let motion = if a.raw { &result.raw } else { &result.cleaned };
-            target.write(motion, a.output, &options)?
+            target.write(&motion, a.output, &options)?
         }
-        None => write(&result, a.output, format, &a)?,
+        _ => write(&result, a.output, format, &a)?,
     };
     let frames = result.raw.frame_count();
     if a.stats {
