@@ -80,6 +80,18 @@ impl Skeleton {
         self.joints[index].parent
     }
 
+    /// Whether `joint` is `top` or lies below it (walking up its parents).
+    pub fn is_in_subtree(&self, joint: usize, top: usize) -> bool {
+        let mut k = Some(joint);
+        while let Some(i) = k {
+            if i == top {
+                return true;
+            }
+            k = self.parent(i);
+        }
+        false
+    }
+
     /// Children of a joint, in order.
     pub fn children(&self, index: usize) -> impl Iterator<Item = usize> + '_ {
         self.joints

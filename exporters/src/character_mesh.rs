@@ -352,16 +352,7 @@ pub fn sole_points(mesh: &SkinnedMesh, character: &Character) -> [Vec<(usize, Ve
     use fingerwalk_core::retarget::Humanoid;
     let sk = character.skeleton();
     let rest = character.rest_world();
-    let below = |j: usize, top: usize| {
-        let mut k = Some(j);
-        while let Some(i) = k {
-            if i == top {
-                return true;
-            }
-            k = sk.parent(i);
-        }
-        false
-    };
+    let below = |j: usize, top: usize| sk.is_in_subtree(j, top);
     let toes_bone = [Humanoid::LeftToes, Humanoid::RightToes];
     [0, 1].map(|k| {
         let Some(foot) = character.map().get(Humanoid::FEET[k]) else {

@@ -1373,16 +1373,7 @@ struct FootPoints {
 impl FootPoints {
     fn of(c: &Character, mesh: Option<&fingerwalk_exporters::render::SkinnedMesh>) -> Self {
         let sk = c.skeleton();
-        let below = |j: usize, top: usize| {
-            let mut k = Some(j);
-            while let Some(i) = k {
-                if i == top {
-                    return true;
-                }
-                k = sk.parent(i);
-            }
-            false
-        };
+        let below = |j: usize, top: usize| sk.is_in_subtree(j, top);
         let toes_bone = [Humanoid::LeftToes, Humanoid::RightToes];
         let rest = c.rest_world();
         let mut joints = [Vec::new(), Vec::new()];

@@ -169,16 +169,7 @@ pub(crate) fn close(
     // The body below the hips: local rotations, and translations where
     // they move.
     let below: Vec<usize> = (hips + 1..nj)
-        .filter(|&j| {
-            let mut p = sk.parent(j);
-            while let Some(q) = p {
-                if q == hips {
-                    return true;
-                }
-                p = sk.parent(q);
-            }
-            false
-        })
+        .filter(|&j| sk.is_in_subtree(j, hips))
         .collect();
     let moving_t: Vec<usize> = below
         .iter()
