@@ -22,6 +22,12 @@ use fingerwalk_pad_server::{PHONE_POINTER_BASE, PadServer, ServerConfig};
 use fingerwalk_tests::pad::{PhoneClient, touch_json};
 use fingerwalk_tests::pad_attack::{AttackConfig, walk_through_a_crowd};
 
+/// The soaks run one at a time: the memory soak measures the whole
+/// process's resident memory, which the crowd's hundreds of sockets and
+/// threads would grow, and each soak's timing should not depend on the
+/// other's load.
+static ONE_SOAK_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 const LONG_ENV: &str = "FINGERWALK_LONG_TESTS";
 const RATE_HZ: f64 = 120.0;
 const PHONE_SECS: f64 = 600.0;
@@ -38,6 +44,7 @@ fn rss_bytes() -> Option<i64> {
 
 #[test]
 fn ten_minutes_at_120_hz_lose_nothing_and_keep_memory_flat() {
+    let _one = ONE_SOAK_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     if std::env::var(LONG_ENV).as_deref() != Ok("1") {
         fingerwalk_tests::skip("pad_soak", &format!("a long test: set {LONG_ENV}=1"), None);
         return;
@@ -126,6 +133,7 @@ fn ten_minutes_at_120_hz_lose_nothing_and_keep_memory_flat() {
 
 #[test]
 fn a_take_through_40_slow_clients_and_500_idle_connections_loses_nothing() {
+    let _one = ONE_SOAK_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     if std::env::var(LONG_ENV).as_deref() != Ok("1") {
         fingerwalk_tests::skip(
             "pad_soak crowd",
