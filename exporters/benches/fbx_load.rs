@@ -3,10 +3,13 @@
 //! the converted glTF a `.glb` output is written into
 //! (`LoadedCharacter::load`: what `synth`, `cycle` and the locomotion set
 //! read); and read with its meshes to draw (`LoadedCharacter::load_with_look`:
-//! the editor and `render`). Each converts the file itself. The file is `FBX_BENCH_FILE` (with `FBX_BENCH_MAP`, a bone map,
-//! when its bones need one), else a large one that
-//! `tests/tests/fbx.rs::a_10_mb_fbx_loads_in_the_time_printed` makes with
-//! Blender: RobotExpressive's meshes subdivided.
+//! the editor and `render`). Each converts the file itself. The very
+//! first read, in a fresh process (as one command run reads it: every
+//! page of memory new), is printed too; `FBX_BENCH_FIRST=meshes` makes it
+//! a read with the meshes. The file is `FBX_BENCH_FILE` (with
+//! `FBX_BENCH_MAP`, a bone map, when its bones need one), such as the
+//! large one that `tests/tests/fbx.rs::a_10_mb_fbx_loads_in_the_time_printed`
+//! makes with Blender: RobotExpressive's meshes subdivided.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -28,6 +31,15 @@ fn main() {
         map,
         ..Default::default()
     };
+    let first_with_meshes = std::env::var("FBX_BENCH_FIRST").is_ok_and(|v| v == "meshes");
+    let first = if first_with_meshes {
+        LoadedCharacter::load_with_look(&target)
+            .expect("load with meshes")
+            .0
+    } else {
+        LoadedCharacter::load(&target).expect("load")
+    }
+    .load_time();
     let (mut convert, mut rig, mut look) = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
     for _ in 0..5 {
         let start = Instant::now();
@@ -42,9 +54,15 @@ fn main() {
         std::hint::black_box(drawn);
     }
     println!(
-        "{} ({:.1} MB): converted to glTF in {:.0} ms, read as a character in {:.0} ms, with its meshes to draw in {:.0} ms (best of 5)",
+        "{} ({:.1} MB): first read as a character{} in a fresh process {:.0} ms; best of 5: converted to glTF in {:.0} ms, read as a character in {:.0} ms, with its meshes to draw in {:.0} ms",
         path.display(),
         size as f64 / 1e6,
+        if first_with_meshes {
+            " with its meshes"
+        } else {
+            ""
+        },
+        first.as_secs_f64() * 1e3,
         convert * 1e3,
         rig * 1e3,
         look * 1e3

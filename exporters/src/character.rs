@@ -81,9 +81,13 @@ pub fn read_character(path: &Path, options: &CharacterOptions<'_>) -> Result<Cha
 }
 
 /// [`read_character`] of a glTF file already loaded (read from a file or
-/// made in memory).
+/// made in memory): its sole points found on the vertices its feet carry,
+/// read without the rest of the meshes
+/// ([`crate::character_mesh::foot_vertices`]).
 pub fn read_character_from(file: &GltfFile, options: &CharacterOptions<'_>) -> Result<Character> {
-    Ok(read_character_and_meshes(file, options)?.0)
+    let character = rig_of(file, options)?;
+    let on_feet = crate::character_mesh::foot_vertices(file, options, &character);
+    Ok(with_soles(character, on_feet.as_ref().ok()))
 }
 
 /// [`read_character_from`], and the meshes its sole points were found on
@@ -93,6 +97,13 @@ pub fn read_character_and_meshes(
     file: &GltfFile,
     options: &CharacterOptions<'_>,
 ) -> Result<(Character, Result<SkinnedMesh>)> {
+    let character = rig_of(file, options)?;
+    let mesh = crate::character_mesh::meshes_from(file, options, &character);
+    Ok((with_soles(character, mesh.as_ref().ok()), mesh))
+}
+
+/// The character of a glTF's skin, its bones mapped (no sole points yet).
+fn rig_of(file: &GltfFile, options: &CharacterOptions<'_>) -> Result<Character> {
     let path = file.path();
     let skin = skin_of(&file.document, options.skin).map_err(|m| bad(path, m))?;
     // VRM's own humanoid map, by node, as joints of this skin.
@@ -102,9 +113,7 @@ pub fn read_character_and_meshes(
             vrm.push((bone, j));
         }
     }
-    let character = mapped(path, skin.skeleton, skin.rest, vrm, options)?;
-    let mesh = crate::character_mesh::meshes_from(file, options, &character);
-    Ok((with_soles(character, mesh.as_ref().ok()), mesh))
+    mapped(path, skin.skeleton, skin.rest, vrm, options)
 }
 
 /// The character of a skeleton and its rest rotations, its humanoid bones

@@ -34,7 +34,8 @@ use fingerwalk_core::retarget::{self, Character, RetargetOptions};
 use fingerwalk_core::{Motion, resample};
 
 use crate::character::{
-    CharacterOptions, open_gltf, read_character, read_character_and_meshes, reads_as_gltf,
+    CharacterOptions, open_gltf, read_character, read_character_and_meshes, read_character_from,
+    reads_as_gltf,
 };
 use crate::character_mesh::read_meshes;
 use crate::export::{self, ExportOptions, Format, FrameRange, Progress, Take, Written};
@@ -127,10 +128,13 @@ pub fn read_character_file(
     };
     let (character, look, file) = if reads_as_gltf(&target.path) {
         let file = open_gltf(&target.path)?;
-        let (character, mesh) = read_character_and_meshes(&file, &options)?;
-        let look = match meshes {
-            Meshes::Read => Some(CharacterLook::new(&character, mesh?)),
-            Meshes::Skip => None,
+        let (character, look) = match meshes {
+            Meshes::Read => {
+                let (character, mesh) = read_character_and_meshes(&file, &options)?;
+                let look = CharacterLook::new(&character, mesh?);
+                (character, Some(look))
+            }
+            Meshes::Skip => (read_character_from(&file, &options)?, None),
         };
         (character, look, Some(file))
     } else {

@@ -49,7 +49,9 @@ use glam::{DMat4, DQuat, DVec3, Vec3};
 use serde_json::{Value, json};
 
 use crate::character_pack::{Pack, append};
+use crate::fbx_threads::FbxThreads;
 use crate::gltf_reader::GltfFile;
+use crate::threads::{MIN_RUN, on_threads, on_threads_mut, workers};
 use crate::{Error, Result};
 
 /// The most vertices converted (all meshes together), as
@@ -92,11 +94,20 @@ pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<GltfFile> {
 /// folder), when given.
 pub fn to_glb(bytes: &[u8], beside: Option<&Path>) -> std::result::Result<Vec<u8>, String> {
     let scene = load(bytes)?;
-    let mut out = Converter::new(&scene, beside);
-    out.convert()?;
+    let converted = {
+        let mut out = Converter::new(&scene, beside);
+        out.convert().map(|()| (out.root, out.bin))
+    };
+    // The scene's memory (a million-vertex mesh's arrays, in doubles)
+    // handed back on a thread of its own: unmapping it takes milliseconds
+    // that the caller need not wait for.
+    let _ = std::thread::Builder::new()
+        .name("fbx-free".into())
+        .spawn(move || drop(scene));
+    let (root, bin) = converted?;
     Pack {
-        root: out.root,
-        bin: out.bin.into_vec(),
+        root,
+        bin: bin.into_vec(),
     }
     .into_glb()
     .map_err(|e| e.to_string())
@@ -118,7 +129,14 @@ fn load(bytes: &[u8]) -> std::result::Result<ufbx::SceneRoot, String> {
     };
     opts.temp_allocator.memory_limit = MEMORY_LIMIT;
     opts.result_allocator.memory_limit = MEMORY_LIMIT;
-    ufbx::load_memory(bytes, opts).map_err(|e| {
+    // The compressed arrays inflated on every core (most of the load).
+    let threads = (workers() > 1).then(|| FbxThreads::new(workers()));
+    if let Some(pool) = &threads {
+        opts.thread_opts = pool.opts();
+    }
+    let scene = ufbx::load_memory(bytes, opts);
+    drop(threads);
+    scene.map_err(|e| {
         let info = e.info();
         let what = e.description.to_string();
         let what = if what.is_empty() {
@@ -1027,10 +1045,12 @@ fn vertex_weights(
     (joints, weights)
 }
 
-/// Writes `values` little-endian at the start of `out`.
-fn put_f32(out: &mut [u8], values: &[f32]) {
-    for (chunk, v) in out.chunks_exact_mut(4).zip(values) {
-        chunk.copy_from_slice(&v.to_le_bytes());
+/// Writes `values` little-endian at the start of `out` (a fixed count:
+/// plain stores, no copy call per vertex).
+#[inline]
+fn put_f32<const N: usize>(out: &mut [u8], values: [f32; N]) {
+    for (k, v) in values.into_iter().enumerate() {
+        out[4 * k..4 * k + 4].copy_from_slice(&v.to_le_bytes());
     }
 }
 
@@ -1038,18 +1058,25 @@ fn put_f32(out: &mut [u8], values: &[f32]) {
 /// each of its triangles' corners.
 type PartVertices = (Vec<u32>, Vec<u32>);
 
+/// The most vertices of one point that a corner's key is compared with
+/// before the corner is given a vertex of its own. A point's corners
+/// share a few keys (a UV seam, a hard edge); a hostile file whose point
+/// has thousands cannot make the search quadratic (its corners are then
+/// merged less, the mesh the same).
+const MAX_KEYS_PER_POINT: usize = 16;
+
 /// The vertices of one material part of `mesh`: one per distinct
-/// (point, normal, UV) of its triangles' corners, as the corner each is
-/// read from, and the vertex of each triangle corner. Distinct keys are
-/// found by sorting, not hashing (no hash a hostile file could make slow):
-/// the corners counted out by point (linear), each point's few sorted by
-/// normal and UV, so that a million corners take milliseconds.
+/// (point, normal, UV) of its triangles' corners, numbered as the
+/// triangles first use them (the corners are then read nearly in the
+/// file's order), as the corner each is read from, and the vertex of each
+/// triangle corner. Found in one pass, each point's vertices in a short
+/// list (a million corners in milliseconds); a part using few of many
+/// points is sorted instead (no list per point of the whole mesh). No
+/// hashing: no hash a hostile file could make slow.
 fn part_vertices(
     mesh: &ufbx::Mesh,
     part: &ufbx::MeshPart,
 ) -> std::result::Result<PartVertices, String> {
-    let mut tri = Vec::new();
-    let points_in = &mesh.vertex_position.indices;
     let normals = &mesh.vertex_normal;
     let uvs = &mesh.vertex_uv;
     // A corner's normal and UV, as one number.
@@ -1063,9 +1090,54 @@ fn part_vertices(
         let u = if uvs.exists { uvs.indices[c] } else { 0 };
         (u64::from(n) << 32) | u64::from(u)
     };
-    let mut tri_corners: Vec<u32> = Vec::with_capacity(part.num_triangles * 3);
-    for &f in part.face_indices.iter() {
-        let Some(&face) = mesh.faces.get(f as usize) else {
+    let points = mesh.vertex_position.values.count;
+    let n = part.num_triangles.saturating_mul(3);
+    if points > 2 * n + 1024 {
+        return Ok(sorted_vertices(mesh, &triangle_corners(mesh, part)?, rest));
+    }
+    const NONE: u32 = u32::MAX;
+    let points_in = &mesh.vertex_position.indices;
+    // Per point its last vertex; per vertex the point's one before it.
+    let mut head = vec![NONE; points];
+    let mut before: Vec<u32> = Vec::with_capacity(n);
+    let mut corners: Vec<u32> = Vec::with_capacity(n);
+    let mut vertex_of: Vec<u32> = Vec::with_capacity(n);
+    let mut corner = |c: u32| -> std::result::Result<(), String> {
+        let p = points_in[c as usize] as usize;
+        let Some(last) = head.get_mut(p) else {
+            return Err("a corner names a point outside the mesh".into());
+        };
+        let key = rest(c);
+        let mut v = *last;
+        let mut steps = 0;
+        while v != NONE && rest(corners[v as usize]) != key && steps < MAX_KEYS_PER_POINT {
+            v = before[v as usize];
+            steps += 1;
+        }
+        if v == NONE || rest(corners[v as usize]) != key {
+            v = corners.len() as u32;
+            corners.push(c);
+            before.push(*last);
+            *last = v;
+        }
+        vertex_of.push(v);
+        Ok(())
+    };
+    for_each_triangle_corner(mesh, part, &mut corner)?;
+    Ok((corners, vertex_of))
+}
+
+/// The corners of a part's triangles (its faces triangulated), three per
+/// triangle, each given to `f` in order.
+fn for_each_triangle_corner(
+    mesh: &ufbx::Mesh,
+    part: &ufbx::MeshPart,
+    mut f: impl FnMut(u32) -> std::result::Result<(), String>,
+) -> std::result::Result<(), String> {
+    let mut tri = Vec::new();
+    let mut count = 0usize;
+    for &face_index in part.face_indices.iter() {
+        let Some(&face) = mesh.faces.get(face_index as usize) else {
             continue;
         };
         if face.num_indices == 3 {
@@ -1078,49 +1150,42 @@ fn part_vertices(
             if c as usize >= mesh.num_indices {
                 return Err("a face names a corner outside the mesh".into());
             }
-            if tri_corners.len() >= u32::MAX as usize {
+            count += 1;
+            if count >= u32::MAX as usize {
                 return Err("a mesh with more corners than supported".into());
             }
-            tri_corners.push(c);
+            f(c)?;
         }
     }
+    Ok(())
+}
+
+/// The corners of a part's triangles, three per triangle
+/// ([`for_each_triangle_corner`]).
+fn triangle_corners(
+    mesh: &ufbx::Mesh,
+    part: &ufbx::MeshPart,
+) -> std::result::Result<Vec<u32>, String> {
+    let mut corners: Vec<u32> = Vec::with_capacity(part.num_triangles * 3);
+    for_each_triangle_corner(mesh, part, |c| {
+        corners.push(c);
+        Ok(())
+    })?;
+    Ok(corners)
+}
+
+/// [`part_vertices`] by sorting the corners by (point, `rest`, order),
+/// for a part that uses few of its mesh's points.
+fn sorted_vertices(
+    mesh: &ufbx::Mesh,
+    tri_corners: &[u32],
+    rest: impl Fn(u32) -> u64,
+) -> PartVertices {
+    let points_in = &mesh.vertex_position.indices;
     let n = tri_corners.len();
-    // The point of each triangle corner (its slot in `tri_corners`).
     let point: Vec<u32> = tri_corners.iter().map(|&c| points_in[c as usize]).collect();
-    // Triangle corners (their slots) in key order.
     let mut order: Vec<u32> = (0..n as u32).collect();
-    let by_key = |&s: &u32| (point[s as usize], rest(tri_corners[s as usize]), s);
-    let points = point.iter().map(|&p| p as usize + 1).max().unwrap_or(0);
-    if points <= 2 * n + 1024 {
-        let mut start = vec![0u32; points + 1];
-        for &p in &point {
-            start[p as usize + 1] += 1;
-        }
-        for p in 0..points {
-            start[p + 1] += start[p];
-        }
-        let mut next = start.clone();
-        for (s, &p) in point.iter().enumerate() {
-            order[next[p as usize] as usize] = s as u32;
-            next[p as usize] += 1;
-        }
-        // Each point's corners (in slot order) by normal and UV.
-        let mut keyed: Vec<(u64, u32)> = Vec::new();
-        for p in 0..points {
-            let bucket = &mut order[start[p] as usize..start[p + 1] as usize];
-            if bucket.len() > 1 {
-                keyed.clear();
-                keyed.extend(bucket.iter().map(|&s| (rest(tri_corners[s as usize]), s)));
-                keyed.sort_unstable();
-                for (o, &(_, s)) in bucket.iter_mut().zip(&keyed) {
-                    *o = s;
-                }
-            }
-        }
-    } else {
-        // A part using few of many points: sorted outright.
-        order.sort_unstable_by_key(by_key);
-    }
+    order.sort_unstable_by_key(|&s| (point[s as usize], rest(tri_corners[s as usize]), s));
     let mut group = vec![0u32; n];
     let mut first: Vec<u32> = Vec::new();
     let mut last = None;
@@ -1133,9 +1198,7 @@ fn part_vertices(
         }
         group[s as usize] = (first.len() - 1) as u32;
     }
-    // The vertices numbered as the triangles first use them: the corners
-    // are then read nearly in the file's order (its normals and UVs are
-    // per corner: read in key order, every one was a cache miss).
+    // Renumbered as the triangles first use them.
     let mut vertex = vec![u32::MAX; first.len()];
     let mut corners: Vec<u32> = Vec::with_capacity(first.len());
     for g in &mut group {
@@ -1146,7 +1209,7 @@ fn part_vertices(
         }
         *g = *v;
     }
-    Ok((corners, group))
+    (corners, group)
 }
 
 /// The skin deformer a mesh is drawn by: its first with clusters.
@@ -1187,71 +1250,6 @@ struct VertexRun<'a> {
     uv: &'a mut [u8],
     joints: &'a mut [u8],
     weights: &'a mut [u8],
-}
-
-/// The fewest vertices given to one worker: a thread for fewer costs more
-/// than it saves.
-const MIN_RUN: usize = 16_384;
-
-/// How many threads convert meshes (the machine's cores, at most 8).
-fn workers() -> usize {
-    std::thread::available_parallelism().map_or(1, |n| n.get().min(8))
-}
-
-/// `work` of each item, in order, on up to `threads` scoped threads (in
-/// turn by index); the first error.
-fn on_threads<T: Sync, R: Send>(
-    items: &[T],
-    threads: usize,
-    work: impl Fn(&T) -> std::result::Result<R, String> + Sync,
-) -> std::result::Result<Vec<R>, String> {
-    if threads <= 1 || items.len() <= 1 {
-        return items.iter().map(&work).collect();
-    }
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let mut done: Vec<(usize, std::result::Result<R, String>)> = std::thread::scope(|s| {
-        let workers: Vec<_> = (0..threads.min(items.len()))
-            .map(|_| {
-                s.spawn(|| {
-                    let mut out = Vec::new();
-                    loop {
-                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                        let Some(item) = items.get(i) else { break };
-                        out.push((i, work(item)));
-                    }
-                    out
-                })
-            })
-            .collect();
-        workers
-            .into_iter()
-            .flat_map(|w| w.join().expect("a mesh worker panicked"))
-            .collect()
-    });
-    done.sort_by_key(|(i, _)| *i);
-    done.into_iter().map(|(_, r)| r).collect()
-}
-
-/// `work` of each item (each taken by one thread), in order; the first
-/// error.
-fn on_threads_mut<T: Send, R: Send>(
-    items: Vec<T>,
-    work: impl Fn(T) -> std::result::Result<R, String> + Sync,
-) -> std::result::Result<Vec<R>, String> {
-    if items.len() <= 1 {
-        return items.into_iter().map(&work).collect();
-    }
-    std::thread::scope(|s| {
-        let work = &work;
-        let handles: Vec<_> = items
-            .into_iter()
-            .map(|item| s.spawn(move || work(item)))
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| h.join().expect("a mesh worker panicked"))
-            .collect()
-    })
 }
 
 /// Writes a run of vertices: each moved from its bind onto the rest (by
@@ -1298,17 +1296,17 @@ fn fill_vertices(
         }
         min = min.min(p);
         max = max.max(p);
-        put_f32(&mut run.pos[12 * i..], &p.to_array());
+        put_f32(&mut run.pos[12 * i..], p.to_array());
         let nn = n.as_vec3().normalize_or_zero();
         let nn = if nn == Vec3::ZERO || !nn.is_finite() {
             Vec3::Y
         } else {
             nn
         };
-        put_f32(&mut run.nor[12 * i..], &nn.to_array());
+        put_f32(&mut run.nor[12 * i..], nn.to_array());
         if uvs_in.exists && !run.uv.is_empty() {
             let t = uvs_in[c];
-            put_f32(&mut run.uv[8 * i..], &[t.x as f32, 1.0 - t.y as f32]);
+            put_f32(&mut run.uv[8 * i..], [t.x as f32, 1.0 - t.y as f32]);
         }
         let (j4, w4) = match deformer {
             Some(d) => vertex_weights(d, point, &place.cluster_joint, place.rigid_joint),
@@ -1317,7 +1315,7 @@ fn fill_vertices(
         for (k, j) in j4.iter().enumerate() {
             run.joints[8 * i + 2 * k..8 * i + 2 * k + 2].copy_from_slice(&j.to_le_bytes());
         }
-        put_f32(&mut run.weights[16 * i..], &w4);
+        put_f32(&mut run.weights[16 * i..], w4);
     }
     Ok((min, max))
 }

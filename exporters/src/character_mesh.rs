@@ -34,9 +34,6 @@ use crate::{Error, Result};
 /// The most vertices read (all meshes together).
 const MAX_VERTICES: usize = 4_000_000;
 
-/// A primitive of this many vertices or more is read on two threads.
-const PARALLEL_VERTICES: usize = 16_384;
-
 fn bad(path: &Path, message: impl Into<String>) -> Error {
     Error::Character {
         path: path.to_path_buf(),
@@ -69,14 +66,55 @@ pub fn meshes_from(
     options: &CharacterOptions<'_>,
     character: &Character,
 ) -> Result<SkinnedMesh> {
+    read_from(file, options, character, Attributes::Drawn)
+}
+
+/// The meshes' vertices that a foot carries ([`carrying_slot`]), with
+/// their positions and bones only (no normals, colours or triangles):
+/// all that [`sole_points`] reads, and so the same sole points, found
+/// without the lists a rig does not keep (a converted FBX's are tens of
+/// MB). The same checks and errors as [`meshes_from`].
+pub fn foot_vertices(
+    file: &GltfFile,
+    options: &CharacterOptions<'_>,
+    character: &Character,
+) -> Result<SkinnedMesh> {
+    let sk = character.skeleton();
+    let feet: Vec<usize> = fingerwalk_core::retarget::Humanoid::FEET
+        .iter()
+        .filter_map(|&f| character.map().get(f))
+        .collect();
+    let on_feet: Vec<bool> = (0..sk.len())
+        .map(|j| feet.iter().any(|&f| sk.is_in_subtree(j, f)))
+        .collect();
+    read_from(file, options, character, Attributes::OnFeet(&on_feet))
+}
+
+/// What is read of each vertex.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Attributes<'a> {
+    /// All the renderer draws.
+    Drawn,
+    /// The vertices carried by a joint marked here (per joint of the
+    /// skeleton), their positions and bones ([`foot_vertices`]).
+    OnFeet(&'a [bool]),
+}
+
+fn read_from(
+    file: &GltfFile,
+    options: &CharacterOptions<'_>,
+    character: &Character,
+    attributes: Attributes<'_>,
+) -> Result<SkinnedMesh> {
     let path = file.path();
     let buffers = file.buffers()?;
     let rig = skin_of(&file.document, options.skin).map_err(|m| bad(path, m))?;
     if rig.skeleton.len() != character.skeleton().len() {
         return Err(bad(path, "the character is not this file's skeleton"));
     }
-    let out = from_document(&file.document, &buffers, &rig).map_err(|m| bad(path, m))?;
-    if out.mesh.indices.is_empty() {
+    let (out, corners) =
+        from_document(&file.document, &buffers, &rig, attributes).map_err(|m| bad(path, m))?;
+    if corners == 0 {
         return Err(bad(
             path,
             "the character has no mesh to draw on its skeleton",
@@ -85,11 +123,17 @@ pub fn meshes_from(
     Ok(out)
 }
 
+/// The meshes drawn on `rig` and the number of their triangles' corners.
 fn from_document(
     doc: &gltf::Document,
     buffers: &[Cow<'_, [u8]>],
     rig: &crate::character::Skin,
-) -> std::result::Result<SkinnedMesh, String> {
+    attributes: Attributes<'_>,
+) -> std::result::Result<(SkinnedMesh, usize), String> {
+    let (drawn, on_feet) = match attributes {
+        Attributes::Drawn => (true, None),
+        Attributes::OnFeet(joints) => (false, Some(joints)),
+    };
     let nodes: Vec<gltf::Node> = doc.nodes().collect();
     let parent = gltf_reader::node_parents(&nodes)?;
     let mut joint_of: Vec<Option<usize>> = vec![None; nodes.len()];
@@ -111,11 +155,25 @@ fn from_document(
         .min(MAX_VERTICES)
         .min(buffers.iter().map(|b| b.len()).sum::<usize>() / 12);
     let m = &mut out.mesh;
-    m.positions.reserve(vertices);
-    m.normals.reserve(vertices);
-    m.joints.reserve(vertices);
-    m.weights.reserve(vertices);
-    m.colors.reserve(vertices);
+    if drawn {
+        m.positions.reserve(vertices);
+        m.joints.reserve(vertices);
+        m.weights.reserve(vertices);
+        m.normals.reserve(vertices);
+        m.colors.reserve(vertices);
+    }
+    let index_count = doc
+        .meshes()
+        .flat_map(|m| m.primitives())
+        .filter_map(|p| p.indices())
+        .map(|a| a.count())
+        .fold(0, usize::saturating_add)
+        .min(buffers.iter().map(|b| b.len()).sum::<usize>());
+    if drawn {
+        m.indices.reserve(index_count);
+    }
+    let mut corners = 0;
+    let mut seen = 0;
     // The palette of each usable skin, by skin index: its first bone.
     let mut skin_base: Vec<Option<u32>> = vec![None; doc.skins().count()];
     for skin in doc.skins() {
@@ -192,30 +250,43 @@ fn from_document(
             return Err("more than 65535 bones".into());
         }
         for primitive in mesh.primitives() {
-            add_primitive(&mut out.mesh, &primitive, buffers, base, bones).map_err(|m| {
-                format!("mesh {} primitive {}: {m}", mesh.index(), primitive.index())
-            })?;
+            let palette = &out.palette;
+            let keep = |slot: u16| {
+                on_feet.is_none_or(|feet| {
+                    palette
+                        .get(slot as usize)
+                        .is_some_and(|b| feet.get(b.joint) == Some(&true))
+                })
+            };
+            let only = on_feet.map(|_| &keep as &dyn Fn(u16) -> bool);
+            let bones = (base, bones);
+            corners += add_primitive(&mut out.mesh, &primitive, buffers, bones, only, &mut seen)
+                .map_err(|m| {
+                    format!("mesh {} primitive {}: {m}", mesh.index(), primitive.index())
+                })?;
         }
     }
-    Ok(out)
+    Ok((out, corners))
 }
 
 /// Appends one triangle primitive, its vertices on bones `base..` (a skin's
-/// `bones` joints; 0: every vertex on bone `base`).
+/// `bones` joints; 0: every vertex on bone `base`): all of them, drawn;
+/// or, with `only`, those whose [`carrying_slot`] it keeps, their
+/// positions and bones alone. The number of its triangles' corners;
+/// `seen` counts the vertices of every primitive.
 fn add_primitive(
     mesh: &mut BodyMesh,
     primitive: &gltf::Primitive,
     buffers: &[Cow<'_, [u8]>],
-    base: u32,
-    bones: usize,
-) -> std::result::Result<(), String> {
+    (base, bones): (u32, usize),
+    only: Option<&dyn Fn(u16) -> bool>,
+    seen: &mut usize,
+) -> std::result::Result<usize, String> {
     use gltf::Semantic;
     use gltf::accessor::{DataType as D, Dimensions};
     if primitive.mode() != gltf::mesh::Mode::Triangles {
-        return Ok(());
+        return Ok(0);
     }
-    let get = |b: gltf::Buffer| buffers.get(b.index()).map(|v| &v[..]);
-    let reader = primitive.reader(get);
     let check = |sem: Semantic, dims, types: &[D]| -> std::result::Result<bool, String> {
         match primitive.get(&sem) {
             Some(acc) => gltf_reader::check_accessor(&acc, dims, types, buffers).map(|()| true),
@@ -223,10 +294,11 @@ fn add_primitive(
         }
     };
     if !check(Semantic::Positions, Dimensions::Vec3, &[D::F32])? {
-        return Ok(());
+        return Ok(0);
     }
     let n = primitive.get(&Semantic::Positions).map_or(0, |a| a.count());
-    if mesh.positions.len() + n > MAX_VERTICES {
+    *seen += n;
+    if *seen > MAX_VERTICES {
         return Err(format!("more than {MAX_VERTICES} vertices"));
     }
     let count = |sem: Semantic| primitive.get(&sem).map_or(n, |a| a.count());
@@ -243,7 +315,8 @@ fn add_primitive(
     {
         return Err("attributes of different lengths".into());
     }
-    let indices: Vec<u32> = match primitive.indices() {
+    // The triangles' corners: checked here, read with the positions.
+    let index_accessor = match primitive.indices() {
         Some(acc) => {
             gltf_reader::check_accessor(
                 &acc,
@@ -251,17 +324,16 @@ fn add_primitive(
                 &[D::U8, D::U16, D::U32],
                 buffers,
             )?;
-            reader
-                .read_indices()
-                .ok_or("unreadable indices")?
-                .into_u32()
-                .collect()
+            let mut last = 0;
+            gltf_reader::for_each_uint(&acc, buffers, |i| last = last.max(i));
+            if last as usize >= n {
+                return Err(format!("index {last} past the {n} vertices"));
+            }
+            Some(acc)
         }
-        None => (0..n as u32).collect(),
+        None => None,
     };
-    if let Some(&i) = indices.iter().find(|&&i| i as usize >= n) {
-        return Err(format!("index {i} past the {n} vertices"));
-    }
+    let tris = index_accessor.as_ref().map_or(n, |a| a.count()) / 3 * 3;
     let c = primitive
         .material()
         .pbr_metallic_roughness()
@@ -301,37 +373,82 @@ fn add_primitive(
         joints,
         weights,
         colors,
-        ..
+        indices,
     } = &mut *mesh;
+    let first_index = indices.len();
+    // Each attribute's elements, read where they lie (checked above).
+    let elements = |sem: Semantic| {
+        let acc = primitive
+            .get(&sem)
+            .ok_or_else(|| format!("no {sem:?} accessor"))?;
+        Ok::<_, String>((gltf_reader::element_bytes(&acc, buffers), acc.data_type()))
+    };
+    let f32_at = gltf_reader::f32_at;
+    let vec3 = |b: &[u8]| Vec3::new(f32_at(b, 0), f32_at(b, 1), f32_at(b, 2));
+    let finite = |p: Vec3| if p.is_finite() { p } else { Vec3::ZERO };
+    let joints_in = |b: &[u8], kind| {
+        let j = |k| gltf_reader::uint_at(b, k, kind) as u16;
+        [j(0), j(1), j(2), j(3)]
+    };
+    let weights_in = |b: &[u8], kind| {
+        let w = |k| gltf_reader::unit_at(b, k, kind);
+        [w(0), w(1), w(2), w(3)]
+    };
+    if let Some(keep) = only {
+        // One pass, keeping the few vertices asked for.
+        let points = elements(Semantic::Positions)?.0.map(vec3).map(finite);
+        let kept = |(j, w): &([u16; 4], [f32; 4])| carrying_slot(j, w).is_some_and(keep);
+        if skinned {
+            let (js, jk) = elements(Semantic::Joints(0))?;
+            let (ws, wk) = elements(Semantic::Weights(0))?;
+            let bones = js
+                .zip(ws)
+                .map(|(j, w)| on_bones((joints_in(j, jk), weights_in(w, wk))));
+            for (p, (j, w)) in points.zip(bones).filter(|(_, b)| kept(b)) {
+                positions.push(p);
+                joints.push(j);
+                weights.push(w);
+            }
+        } else {
+            let bone = on_bones(([0; 4], [1.0, 0.0, 0.0, 0.0]));
+            if kept(&bone) {
+                for p in points {
+                    positions.push(p);
+                    joints.push(bone.0);
+                    weights.push(bone.1);
+                }
+            }
+        }
+        return Ok(tris);
+    }
     let mut geometry = || -> std::result::Result<(), String> {
-        let reader = primitive.reader(get);
-        positions.extend(
-            reader
-                .read_positions()
-                .ok_or("no positions")?
-                .map(Vec3::from)
-                .map(|p| if p.is_finite() { p } else { Vec3::ZERO }),
-        );
+        positions.extend(elements(Semantic::Positions)?.0.map(vec3).map(finite));
         if has_normals {
             normals.extend(
-                reader
-                    .read_normals()
-                    .ok_or("unreadable normals")?
-                    .map(|v| Vec3::from(v).normalize_or(Vec3::Y)),
+                elements(Semantic::Normals)?
+                    .0
+                    .map(|b| vec3(b).normalize_or(Vec3::Y)),
             );
         } else {
             normals.resize(end, Vec3::ZERO);
+        }
+        match &index_accessor {
+            Some(acc) => {
+                let start = indices.len();
+                gltf_reader::for_each_uint(acc, buffers, |i| indices.push(first + i));
+                indices.truncate(start + tris);
+            }
+            None => indices.extend(first..first + tris as u32),
         }
         Ok(())
     };
     let mut skin = || -> std::result::Result<(), String> {
         colors.resize(end, color);
         if skinned {
-            let js = reader.read_joints(0).ok_or("unreadable joints")?.into_u16();
-            let ws = reader
-                .read_weights(0)
-                .ok_or("unreadable weights")?
-                .into_f32();
+            let (js, jk) = elements(Semantic::Joints(0))?;
+            let (ws, wk) = elements(Semantic::Weights(0))?;
+            let js = js.map(|b| joints_in(b, jk));
+            let ws = ws.map(|b| weights_in(b, wk));
             for (j, w) in js.zip(ws).map(on_bones) {
                 joints.push(j);
                 weights.push(w);
@@ -343,7 +460,8 @@ fn add_primitive(
         }
         Ok(())
     };
-    if n >= PARALLEL_VERTICES {
+    // A primitive of a run's vertices or more is read on two threads.
+    if n >= crate::threads::MIN_RUN {
         std::thread::scope(|s| {
             let geometry = s.spawn(geometry);
             let skin = skin();
@@ -359,23 +477,31 @@ fn add_primitive(
     {
         return Err("attributes of different lengths".into());
     }
-    let tris = indices.len() / 3 * 3;
-    mesh.indices
-        .extend(indices[..tris].iter().map(|&i| first + i));
     if !has_normals {
         let f = first as usize;
-        for t in indices[..tris].chunks_exact(3) {
-            let p = [0, 1, 2].map(|k| mesh.positions[f + t[k] as usize]);
+        for t in mesh.indices[first_index..].chunks_exact(3) {
+            let p = [0, 1, 2].map(|k| mesh.positions[t[k] as usize]);
             let face = (p[1] - p[0]).cross(p[2] - p[0]);
             for &i in t {
-                mesh.normals[f + i as usize] += face;
+                mesh.normals[i as usize] += face;
             }
         }
         for nrm in &mut mesh.normals[f..] {
             *nrm = nrm.normalize_or(Vec3::Y);
         }
     }
-    Ok(())
+    Ok(tris)
+}
+
+/// The bone slot that carries a vertex: its heaviest, weighing more than
+/// half (None: no one bone carries it).
+fn carrying_slot(joints: &[u16; 4], weights: &[f32; 4]) -> Option<u16> {
+    joints
+        .iter()
+        .zip(weights)
+        .max_by(|a, b| a.1.total_cmp(b.1))
+        .filter(|(_, w)| **w > 0.5)
+        .map(|(s, _)| *s)
 }
 
 /// The most vertices of a foot kept as its sole points ([`sole_points`]).
@@ -394,42 +520,68 @@ pub fn sole_points(mesh: &SkinnedMesh, character: &Character) -> [Vec<(usize, Ve
     let sk = character.skeleton();
     let rest = character.rest_world();
     let below = |j: usize, top: usize| sk.is_in_subtree(j, top);
-    let toes_bone = [Humanoid::LeftToes, Humanoid::RightToes];
+    let feet = Humanoid::FEET.map(|f| character.map().get(f));
+    let toes = [Humanoid::LeftToes, Humanoid::RightToes].map(|t| character.map().get(t));
+    // Per palette slot and foot: the joint carrying a vertex on it (the
+    // foot, or the toes), the slot's mesh-to-rest transform, and the
+    // carrier's rest inverse; None for a slot off that foot. Found once
+    // per bone, not once per vertex (a million of them).
+    let on_foot: Vec<[Option<(usize, Mat4, fingerwalk_core::Rigid)>; 2]> = mesh
+        .palette
+        .iter()
+        .map(|bone| {
+            let j = bone.joint;
+            [0, 1].map(|k| {
+                let foot = feet[k]?;
+                if j >= rest.len() || !below(j, foot) {
+                    return None;
+                }
+                let carrier = match toes[k] {
+                    Some(t) if below(j, t) => t,
+                    _ => foot,
+                };
+                let at_rest = rest[j].to_mat4() * bone.joint_from_mesh;
+                Some((carrier, at_rest, rest[carrier].inverse()))
+            })
+        })
+        .collect();
+    // (carrying joint, point in its frame, point at rest), per foot: the
+    // vertices in runs on every core, put back in order.
+    type Found = [Vec<(usize, Vec3, Vec3)>; 2];
+    let m = &mesh.mesh;
+    let n = m.positions.len().min(m.joints.len()).min(m.weights.len());
+    let runs: Vec<Found> = crate::threads::on_runs(n, |run| {
+        let mut found: Found = Default::default();
+        for i in run {
+            let Some(slot) = carrying_slot(&m.joints[i], &m.weights[i]) else {
+                continue;
+            };
+            let Some(feet) = on_foot.get(slot as usize) else {
+                continue;
+            };
+            for (points, on) in found.iter_mut().zip(feet) {
+                let Some((carrier, at_rest, from_rest)) = on else {
+                    continue;
+                };
+                let p = at_rest.transform_point3(m.positions[i]);
+                if p.is_finite() {
+                    points.push((*carrier, from_rest.transform_point(p), p));
+                }
+            }
+        }
+        found
+    });
+    let mut found: Found = Default::default();
+    for run in runs {
+        for (all, part) in found.iter_mut().zip(run) {
+            all.extend(part);
+        }
+    }
     [0, 1].map(|k| {
-        let Some(foot) = character.map().get(Humanoid::FEET[k]) else {
+        let Some(foot) = feet[k] else {
             return Vec::new();
         };
-        let toes = character.map().get(toes_bone[k]);
-        // (carrying joint, point in its frame, point at rest)
-        let mut points: Vec<(usize, Vec3, Vec3)> = Vec::new();
-        let m = &mesh.mesh;
-        for (v, (joints, weights)) in m.positions.iter().zip(m.joints.iter().zip(&m.weights)) {
-            let Some((slot, _)) = joints
-                .iter()
-                .zip(weights)
-                .max_by(|a, b| a.1.total_cmp(b.1))
-                .filter(|(_, w)| **w > 0.5)
-            else {
-                continue;
-            };
-            let Some(bone) = mesh.palette.get(*slot as usize) else {
-                continue;
-            };
-            let j = bone.joint;
-            if j >= rest.len() || !below(j, foot) {
-                continue;
-            }
-            let carrier = match toes {
-                Some(t) if below(j, t) => t,
-                _ => foot,
-            };
-            let at_rest = rest[j].to_mat4() * bone.joint_from_mesh;
-            let p = at_rest.transform_point3(*v);
-            if !p.is_finite() {
-                continue;
-            }
-            points.push((carrier, rest[carrier].inverse().transform_point(p), p));
-        }
+        let points = &found[k];
         // The vertices below the ankle at rest, at most SOLE_POINTS of
         // them, evenly through the mesh's order: a foot pitched up or down
         // touches the ground with its tip or its heel, not only with what

@@ -562,6 +562,97 @@ pub(crate) fn check_accessor(
     Ok(())
 }
 
+/// The bytes of each element of an accessor that [`check_accessor`] has
+/// passed (in its buffer view, not sparse), in order: read straight from
+/// the buffer, a million vertices in milliseconds (the `gltf` crate's
+/// reader goes through an iterator of iterators per element). Empty for
+/// an accessor that does not pass.
+pub(crate) fn element_bytes<'a, 'b>(
+    accessor: &gltf::Accessor,
+    buffers: &'a [Cow<'b, [u8]>],
+) -> impl ExactSizeIterator<Item = &'a [u8]> + use<'a, 'b> {
+    let size = accessor.size();
+    let count = accessor.count();
+    let bytes = accessor.view().and_then(|view| {
+        let stride = view.stride().unwrap_or(size);
+        let start = view.offset().checked_add(accessor.offset())?;
+        let end = stride
+            .checked_mul(count.checked_sub(1)?)?
+            .checked_add(size)?
+            .checked_add(start)?;
+        if accessor.sparse().is_some() || stride < size || end > view.offset() + view.length() {
+            return None;
+        }
+        let buffer = buffers.get(view.buffer().index())?;
+        Some((buffer.get(start..end)?, stride))
+    });
+    let (bytes, stride, count) = match bytes {
+        Some((b, stride)) => (b, stride, count),
+        None => (&[][..], size.max(1), 0),
+    };
+    bytes
+        .chunks(stride)
+        .take(count)
+        .map(move |element| &element[..size])
+}
+
+/// The unsigned integers (`U8`, `U16` or `U32`) of an accessor that
+/// [`check_accessor`] has passed, each given to `f`, in order: the type
+/// matched once, not per element (a million indices).
+pub(crate) fn for_each_uint(
+    accessor: &gltf::Accessor,
+    buffers: &[Cow<'_, [u8]>],
+    mut f: impl FnMut(u32),
+) {
+    use gltf::accessor::DataType as D;
+    let elements = element_bytes(accessor, buffers);
+    match accessor.data_type() {
+        D::U8 => elements.for_each(|b| f(u32::from(b[0]))),
+        D::U16 => elements.for_each(|b| f(u32::from(u16::from_le_bytes(le(b, 0))))),
+        D::U32 => elements.for_each(|b| f(u32::from_le_bytes(le(b, 0)))),
+        _ => {}
+    }
+}
+
+/// The `i`th little-endian `f32` of `bytes`.
+#[inline]
+pub(crate) fn f32_at(bytes: &[u8], i: usize) -> f32 {
+    f32::from_le_bytes(le(bytes, 4 * i))
+}
+
+/// The `N` bytes of `bytes` from `at` (one bounds check).
+#[inline]
+fn le<const N: usize>(bytes: &[u8], at: usize) -> [u8; N] {
+    bytes[at..at + N].try_into().expect("N bytes")
+}
+
+/// The `i`th unsigned integer of `bytes`, of type `kind` (`U8`, `U16` or
+/// `U32`, as [`check_accessor`] allowed; 0 for any other).
+#[inline]
+pub(crate) fn uint_at(bytes: &[u8], i: usize, kind: gltf::accessor::DataType) -> u32 {
+    use gltf::accessor::DataType as D;
+    match kind {
+        D::U8 => u32::from(bytes[i]),
+        D::U16 => u32::from(u16::from_le_bytes(le(bytes, 2 * i))),
+        D::U32 => u32::from_le_bytes(le(bytes, 4 * i)),
+        _ => 0,
+    }
+}
+
+/// The `i`th number of `bytes` as a float in 0..1 when it is normalised
+/// (glTF's weights and colours: `U8` over 255, `U16` over 65535), as it is
+/// when it is an `F32`.
+#[inline]
+pub(crate) fn unit_at(bytes: &[u8], i: usize, kind: gltf::accessor::DataType) -> f32 {
+    use gltf::accessor::DataType as D;
+    match kind {
+        D::F32 => f32_at(bytes, i),
+        D::U8 => uint_at(bytes, i, kind) as f32 / 255.0,
+        D::U16 => uint_at(bytes, i, kind) as f32 / 65535.0,
+        _ => 0.0,
+    }
+}
+
 /// Linear sampling of keyed values at time `t` (clamped at the ends).
 fn sample<T: Copy>(
     input: &[f32],

@@ -28,9 +28,11 @@ pub mod character_pack;
 pub mod cycle;
 mod error;
 pub mod export;
+mod fbx_threads;
 pub mod gltf_reader;
 pub mod gltf_writer;
 pub mod locomotion_set;
 pub mod render;
+mod threads;
 
 pub use error::{Error, Result};

@@ -231,3 +231,46 @@ fn a_glb_character_keeps_its_file_with_the_frames_asked_for() {
     assert!(!none.exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A rig read alone (for `synth`, `cycle`, the locomotion set) finds its
+/// sole points on only the vertices its feet carry, without the rest of
+/// its meshes: the same points, in the same order, as a read of its meshes
+/// to draw finds (`render`, the editor). On the fixture (written with the
+/// built-in body), and on the dataset's characters where they are here:
+/// RobotExpressive, a Quaternius glTF and the same character's FBX.
+#[test]
+fn a_rig_read_alone_has_the_sole_points_of_its_drawn_meshes() {
+    let test = "a_rig_read_alone_has_the_sole_points_of_its_drawn_meshes";
+    let dir = scratch_dir(test);
+    let (_, glb) = characters(&dir);
+    let mut targets = vec![target(&glb)];
+    if let Some(robot) = fingerwalk_tests::robot_expressive(test) {
+        let map = fingerwalk_tests::workspace_root().join("samples/robot_expressive.map.json");
+        targets.push(CharacterTarget {
+            map: Some(map),
+            skin: Some(0),
+            ..target(&robot)
+        });
+    }
+    for file in [
+        "quaternius-superhero/gltf/Superhero_Male_FullBody.gltf",
+        "quaternius-superhero/fbx/Superhero_Female_FullBody.fbx",
+    ] {
+        if let Some(path) = fingerwalk_tests::character_file(test, file) {
+            targets.push(target(&path));
+        }
+    }
+    for t in &targets {
+        let name = t.path.display();
+        let rig = LoadedCharacter::load(t).expect("the rig");
+        let (drawn, look) = LoadedCharacter::load_with_look(t).expect("the rig and its meshes");
+        drop(look);
+        let (a, b) = (rig.character.sole_points(), drawn.character.sole_points());
+        println!("{name}: {} + {} sole points", b[0].len(), b[1].len());
+        assert!(
+            !b[0].is_empty() && !b[1].is_empty(),
+            "{name}: no sole points on the drawn meshes"
+        );
+        assert_eq!(a, b, "{name}: the rig's sole points differ");
+    }
+}

@@ -622,7 +622,7 @@ fn a_10_mb_fbx_loads_in_the_time_printed() {
             map: Some(workspace_root().join("samples/robot_expressive.map.json")),
             ..Default::default()
         };
-        let mut best = (f64::INFINITY, f64::INFINITY);
+        let mut best = [f64::INFINITY; 3];
         for _ in 0..3 {
             let start = std::time::Instant::now();
             let file = character_fbx::read(&fbx).expect("convert");
@@ -633,17 +633,33 @@ fn a_10_mb_fbx_loads_in_the_time_printed() {
                 let images = json["images"].as_array().map_or(0, Vec::len);
                 assert!(images > 0, "the texture was not embedded");
             }
-            let (c, _look) = LoadedCharacter::load_with_look(&target).expect("load");
-            let load = c.load_time().as_secs_f64();
+            let rig = LoadedCharacter::load(&target).expect("load");
+            let (c, look) = LoadedCharacter::load_with_look(&target).expect("load with meshes");
             assert!(c.character.skeleton().len() > 10);
-            best = (best.0.min(convert), best.1.min(load));
+            if mode == FbxMode::Big {
+                assert!(look.mesh.mesh.positions.len() > 1_000_000);
+            }
+            // The rig read alone (its feet's vertices only, in runs on
+            // every core) has the sole points of the meshes drawn.
+            let soles = c.character.sole_points();
+            assert!(!soles[0].is_empty() && !soles[1].is_empty());
+            assert_eq!(rig.character.sole_points(), soles, "{}", mode.name());
+            let times = [
+                convert,
+                rig.load_time().as_secs_f64(),
+                c.load_time().as_secs_f64(),
+            ];
+            for (b, t) in best.iter_mut().zip(times) {
+                *b = b.min(t);
+            }
         }
         println!(
-            "FBX of {:.1} MB ({}): best of 3, conversion {:.0} ms, character load with its meshes (converted again) {:.0} ms",
+            "FBX of {:.1} MB ({}): best of 3, conversion {:.0} ms, read as a character {:.0} ms, with its meshes (converted again) {:.0} ms",
             size as f64 / 1e6,
             mode.name(),
-            best.0 * 1e3,
-            best.1 * 1e3
+            best[0] * 1e3,
+            best[1] * 1e3,
+            best[2] * 1e3
         );
     }
 }

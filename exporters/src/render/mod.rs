@@ -181,26 +181,33 @@ pub struct CharacterLook {
 /// vertex placed by its bone weights), or None for an empty mesh.
 fn rest_top(mesh: &SkinnedMesh, rest_world: &[Rigid]) -> Option<f32> {
     let m = &mesh.mesh;
-    let place = |slot: u16| {
-        let bone = mesh.palette.get(slot as usize)?;
-        let world = rest_world.get(bone.joint)?;
-        Some(world.to_mat4() * bone.joint_from_mesh)
-    };
-    let mut top: Option<f32> = None;
-    for (v, (joints, weights)) in m.positions.iter().zip(m.joints.iter().zip(&m.weights)) {
-        let mut p = Vec3::ZERO;
-        for (&slot, &w) in joints.iter().zip(weights) {
-            if w > 0.0
-                && let Some(t) = place(slot)
-            {
-                p += t.transform_point3(*v) * w;
+    // Each bone's mesh-to-rest transform, once per bone (not per vertex).
+    let places: Vec<Option<glam::Mat4>> = mesh
+        .palette
+        .iter()
+        .map(|bone| Some(rest_world.get(bone.joint)?.to_mat4() * bone.joint_from_mesh))
+        .collect();
+    let place = |slot: u16| places.get(slot as usize).copied().flatten();
+    // The vertices in runs, on every core (a converted FBX has a million).
+    let n = m.positions.len().min(m.joints.len()).min(m.weights.len());
+    let tops = crate::threads::on_runs(n, |run| {
+        let mut top: Option<f32> = None;
+        for i in run {
+            let mut p = Vec3::ZERO;
+            for (&slot, &w) in m.joints[i].iter().zip(&m.weights[i]) {
+                if w > 0.0
+                    && let Some(t) = place(slot)
+                {
+                    p += t.transform_point3(m.positions[i]) * w;
+                }
+            }
+            if p.is_finite() {
+                top = Some(top.map_or(p.y, |y| y.max(p.y)));
             }
         }
-        if p.is_finite() {
-            top = Some(top.map_or(p.y, |y| y.max(p.y)));
-        }
-    }
-    top
+        top
+    });
+    tops.into_iter().flatten().reduce(f32::max)
 }
 
 impl CharacterLook {
