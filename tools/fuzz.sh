@@ -7,11 +7,14 @@
 #   model_meta    ModelMeta::parse_checked (model.json checks of Model::load)
 #   fbx_read      fingerwalk_exporters::character_fbx::from_bytes, then the
 #                 character read from the glTF it converts to (rig, meshes)
+#   gltf_character  a glTF / GLB read as a character (GltfFile::from_bytes,
+#                 read_character_from, meshes_from)
 #
 # Usage: tools/fuzz.sh [SECONDS_PER_TARGET (600)] [TARGET...]
 #
-# Needs cargo-fuzz and a nightly toolchain. No sanitizer (the project has no
-# unsafe code): what is looked for is panics, integer overflows (debug
+# Needs cargo-fuzz and a nightly toolchain. No sanitizer (the project's one
+# unsafe module hands ufbx's tasks to threads; the C code is not
+# instrumented): what is looked for is panics, integer overflows (debug
 # assertions on), out-of-memory (2 GB) and hangs (10 s an input).
 # Corpora are seeded from files fingerwalk makes (and from the mocap under
 # /work/shared/data when it is there); corpora, crash artifacts and logs stay
@@ -24,7 +27,7 @@ cd "$(dirname "$0")/.."
 seconds=${1:-600}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(bvh_read session_load gltf_read model_meta fbx_read)
+[ ${#targets[@]} -gt 0 ] || targets=(bvh_read session_load gltf_read model_meta fbx_read gltf_character)
 
 logs=fuzz/logs
 seeds=fuzz/seeds
@@ -77,6 +80,7 @@ make_seeds() {
     seed bvh_read "$s"/synth.bvh "$s"/synth_copy.bvh "$s"/mocap_*.bvh
     seed session_load "$s"/gen_*.fwalk.json "$s"/from_bvh.fwalk.json samples/run.fwalk.json
     seed gltf_read "$s"/synth.glb "$s"/synth.gltf tests/golden/synth/run.glb
+    seed gltf_character "$s"/synth.glb /work/shared/data/characters/RobotExpressive.glb
     seed model_meta models/model.json
     # The author's FBX characters (binary FBX 7) and, with Blender, one it
     # writes from a character fingerwalk made.
@@ -85,7 +89,7 @@ make_seeds() {
         blender -b --factory-startup --python-exit-code 1 --python tools/blender/export_fbx.py \
             -- "$s/synth.glb" "$s/synth.fbx" default && seed fbx_read "$s/synth.fbx"
     fi
-    for t in bvh_read session_load gltf_read model_meta fbx_read; do
+    for t in bvh_read session_load gltf_read model_meta fbx_read gltf_character; do
         seed "$t" tests/fuzz-regressions/"$t"/*
     done
 }
@@ -93,6 +97,7 @@ make_seeds() {
 max_len() {
     case $1 in
         gltf_read) echo 262144 ;;
+        gltf_character) echo 1048576 ;;
         fbx_read) echo 1048576 ;;
         session_load) echo 131072 ;;
         *) echo 65536 ;;

@@ -49,7 +49,7 @@ use glam::{DMat4, DQuat, DVec3, Vec3};
 use serde_json::{Value, json};
 
 use crate::character_pack::{Pack, append};
-use crate::fbx_threads::FbxThreads;
+use crate::fbx_threads;
 use crate::gltf_reader::GltfFile;
 use crate::threads::{MIN_RUN, on_threads, on_threads_mut, workers};
 use crate::{Error, Result};
@@ -130,13 +130,7 @@ fn load(bytes: &[u8]) -> std::result::Result<ufbx::SceneRoot, String> {
     opts.temp_allocator.memory_limit = MEMORY_LIMIT;
     opts.result_allocator.memory_limit = MEMORY_LIMIT;
     // The compressed arrays inflated on every core (most of the load).
-    let threads = (workers() > 1).then(|| FbxThreads::new(workers()));
-    if let Some(pool) = &threads {
-        opts.thread_opts = pool.opts();
-    }
-    let scene = ufbx::load_memory(bytes, opts);
-    drop(threads);
-    scene.map_err(|e| {
+    fbx_threads::load_memory(bytes, opts, workers()).map_err(|e| {
         let info = e.info();
         let what = e.description.to_string();
         let what = if what.is_empty() {

@@ -5,12 +5,14 @@
 //! calling thread. ufbx takes the pool as C callbacks, hence the one
 //! `unsafe` module of the workspace (each block says why it holds).
 //!
-//! ufbx calls `run` with a group (one of `UFBX_THREAD_GROUP_COUNT`) and a
-//! range of task indices, and later `wait` for that group: `run` starts up
-//! to [`FbxThreads::threads`] threads that take the range's indices in
-//! turn; `wait` joins them. Every callback is made during the one
-//! `ufbx::load_memory` call the options are given to, and `free` (made
-//! before it returns) joins whatever is left, so no thread outlives it.
+//! [`load_memory`] is `ufbx::load_memory` with a pool that lives through
+//! the call (and no longer: the pool is never handed out). ufbx calls
+//! `run` with a group (one of `UFBX_THREAD_GROUP_COUNT`) and a range of
+//! task indices, and later `wait` for that group: `run` starts up to
+//! [`FbxThreads::threads`] threads that take the range's indices in turn;
+//! `wait` joins them. Every callback is made during the load, and `free`
+//! (made before it returns) joins whatever is left, so no thread outlives
+//! it.
 #![allow(unsafe_code)]
 
 use std::ffi::c_void;
@@ -23,25 +25,38 @@ use std::thread::JoinHandle;
 /// past them is folded onto one (it is only a key for `wait`).
 const GROUPS: usize = 4;
 
-/// A thread pool for one FBX load: give [`FbxThreads::opts`] to the
-/// `ufbx::LoadOpts` of a `load_memory` call that this outlives.
-pub(crate) struct FbxThreads {
+/// `ufbx::load_memory` of `bytes` with `opts`, the compressed arrays
+/// inflated on up to `threads` threads (on the calling one alone for 1).
+pub(crate) fn load_memory(
+    bytes: &[u8],
+    mut opts: ufbx::LoadOpts<'_>,
+    threads: usize,
+) -> Result<ufbx::SceneRoot, Box<ufbx::Error>> {
+    if threads <= 1 {
+        return ufbx::load_memory(bytes, opts).map_err(Box::new);
+    }
+    let pool = Box::new(FbxThreads {
+        threads,
+        running: Mutex::new(Default::default()),
+    });
+    opts.thread_opts = pool.opts();
+    let scene = ufbx::load_memory(bytes, opts);
+    // Only now: ufbx has made its last callback.
+    drop(pool);
+    scene.map_err(Box::new)
+}
+
+/// A thread pool for one FBX load ([`load_memory`]).
+struct FbxThreads {
     threads: usize,
     /// The threads running each group's tasks.
     running: Mutex<[Vec<JoinHandle<()>>; GROUPS]>,
 }
 
 impl FbxThreads {
-    /// A pool of up to `threads` threads per batch of tasks.
-    pub(crate) fn new(threads: usize) -> Box<Self> {
-        Box::new(FbxThreads {
-            threads: threads.max(1),
-            running: Mutex::new(Default::default()),
-        })
-    }
-
-    /// The thread options that hand ufbx's tasks to this pool.
-    pub(crate) fn opts(&self) -> ufbx::ThreadOpts {
+    /// The thread options that hand ufbx's tasks to this pool, for a load
+    /// that this outlives (boxed, it does not move: [`load_memory`]).
+    fn opts(&self) -> ufbx::ThreadOpts {
         let raw = ufbx::RawThreadPool {
             init_fn: None,
             run_fn: Some(run),
@@ -50,9 +65,9 @@ impl FbxThreads {
             user: std::ptr::from_ref(self).cast_mut().cast::<c_void>(),
         };
         ufbx::ThreadOpts {
-            // SAFETY: `user` points to this pool, which the caller keeps
-            // alive through the load (it is boxed: it does not move), and
-            // the callbacks only read it (`running` is behind a mutex).
+            // SAFETY: `user` points to this pool, which `load_memory` keeps
+            // alive through the load (boxed: it does not move), and the
+            // callbacks only read it (`running` is behind a mutex).
             pool: ufbx::ThreadPool::Raw(unsafe { ufbx::Unsafe::new(raw) }),
             ..Default::default()
         }
