@@ -529,3 +529,155 @@ fn broken_character_meshes_are_errors() {
     assert!(try_read("fine.glb", &json, &bin).is_ok());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A character's meshes read the same whatever the layout of their
+/// accessors (they are read where they lie in the buffer): positions and
+/// normals interleaved in one view with a byte stride and an accessor
+/// offset, joints as bytes, weights as normalised 16-bit integers, indices
+/// as 32-bit ones. The same vertices, normals, joints and triangles,
+/// weights to 1/65535, and the same sole points.
+#[test]
+fn character_meshes_read_the_same_in_any_accessor_layout() {
+    use fingerwalk_exporters::character::{CharacterOptions, read_character};
+    use fingerwalk_exporters::character_mesh::read_meshes;
+    let m = clip();
+    let dir = fingerwalk_tests::scratch_dir("accessor_layout");
+    let glb = fingerwalk_exporters::gltf_writer::to_glb(&m).unwrap();
+    let (json, bin) = glb_chunks(&glb);
+    let prim = &json["meshes"][0]["primitives"][0];
+    let acc = |name: &str| prim["attributes"][name].as_u64().unwrap() as usize;
+    let (pos, nor, joi, wei) = (
+        acc("POSITION"),
+        acc("NORMAL"),
+        acc("JOINTS_0"),
+        acc("WEIGHTS_0"),
+    );
+    let idx = prim["indices"].as_u64().unwrap() as usize;
+    let count = |a: usize| json["accessors"][a]["count"].as_u64().unwrap() as usize;
+    let component = |a: usize| json["accessors"][a]["componentType"].as_u64().unwrap();
+    let n = count(pos);
+    // The file's own values, each as a number (the test's own decoding).
+    let values = |a: usize, per: usize| -> Vec<f64> {
+        let at = accessor_offset(&json, a);
+        let (size, kind) = match component(a) {
+            5121 => (1, 0),
+            5123 => (2, 1),
+            5125 => (4, 2),
+            5126 => (4, 3),
+            c => panic!("component type {c}"),
+        };
+        (0..count(a) * per)
+            .map(|i| {
+                let b = &bin[at + i * size..at + (i + 1) * size];
+                match kind {
+                    0 => f64::from(b[0]),
+                    1 => f64::from(u16::from_le_bytes([b[0], b[1]])),
+                    2 => f64::from(u32::from_le_bytes(b.try_into().unwrap())),
+                    _ => f64::from(f32::from_le_bytes(b.try_into().unwrap())),
+                }
+            })
+            .collect()
+    };
+    let (p, nn, j, w, ix) = (
+        values(pos, 3),
+        values(nor, 3),
+        values(joi, 4),
+        values(wei, 4),
+        values(idx, 1),
+    );
+    assert_eq!(component(wei), 5126, "the export's weights are floats");
+    assert!(j.iter().all(|&j| j < 256.0));
+    let mut laid = json.clone();
+    let mut out = bin.clone();
+    let mut view = |json: &mut serde_json::Value, bytes: Vec<u8>, stride: Option<usize>| {
+        while !out.len().is_multiple_of(4) {
+            out.push(0);
+        }
+        let views = json["bufferViews"].as_array_mut().unwrap();
+        let mut v =
+            serde_json::json!({"buffer": 0, "byteOffset": out.len(), "byteLength": bytes.len()});
+        if let Some(s) = stride {
+            v["byteStride"] = serde_json::json!(s);
+        }
+        views.push(v);
+        out.extend_from_slice(&bytes);
+        views.len() - 1
+    };
+    // 8 bytes of something else, then position and normal, per vertex.
+    let mut interleaved = Vec::new();
+    for v in 0..n {
+        interleaved.extend_from_slice(&[0xAB; 8]);
+        for k in 0..3 {
+            interleaved.extend_from_slice(&(p[3 * v + k] as f32).to_le_bytes());
+        }
+        for k in 0..3 {
+            interleaved.extend_from_slice(&(nn[3 * v + k] as f32).to_le_bytes());
+        }
+    }
+    let both = view(&mut laid, interleaved, Some(32));
+    let bytes: Vec<u8> = j.iter().map(|&j| j as u8).collect();
+    let joints = view(&mut laid, bytes, None);
+    let bytes: Vec<u8> = w
+        .iter()
+        .flat_map(|&w| ((w * 65535.0).round() as u16).to_le_bytes())
+        .collect();
+    let weights = view(&mut laid, bytes, None);
+    let bytes: Vec<u8> = ix.iter().flat_map(|&i| (i as u32).to_le_bytes()).collect();
+    let indices = view(&mut laid, bytes, None);
+    let accessors = laid["accessors"].as_array_mut().unwrap();
+    accessors[pos]["bufferView"] = serde_json::json!(both);
+    accessors[pos]["byteOffset"] = serde_json::json!(8);
+    accessors[nor]["bufferView"] = serde_json::json!(both);
+    accessors[nor]["byteOffset"] = serde_json::json!(20);
+    accessors[joi]["bufferView"] = serde_json::json!(joints);
+    accessors[joi]["componentType"] = serde_json::json!(5121);
+    accessors[joi].as_object_mut().unwrap().remove("byteOffset");
+    accessors[wei]["bufferView"] = serde_json::json!(weights);
+    accessors[wei]["componentType"] = serde_json::json!(5123);
+    accessors[wei]["normalized"] = serde_json::json!(true);
+    accessors[wei].as_object_mut().unwrap().remove("byteOffset");
+    accessors[idx]["bufferView"] = serde_json::json!(indices);
+    accessors[idx]["componentType"] = serde_json::json!(5125);
+    accessors[idx].as_object_mut().unwrap().remove("byteOffset");
+    let options = CharacterOptions::default();
+    let read = |name: &str, json: &serde_json::Value, bin: &[u8]| {
+        let path = dir.join(name);
+        let mut bin = bin.to_vec();
+        while !bin.len().is_multiple_of(4) {
+            bin.push(0);
+        }
+        let mut json = json.clone();
+        json["buffers"][0]["byteLength"] = serde_json::json!(bin.len());
+        std::fs::write(&path, glb_bytes(&json, &bin)).unwrap();
+        let c = read_character(&path, &options).unwrap();
+        let mesh = read_meshes(&path, &options, &c).unwrap();
+        (c, mesh)
+    };
+    let (ca, a) = read("packed.glb", &json, &bin);
+    let (cb, b) = read("laid.glb", &laid, &out);
+    same("positions", &a.mesh.positions, &b.mesh.positions);
+    same("normals", &a.mesh.normals, &b.mesh.normals);
+    same("joints", &a.mesh.joints, &b.mesh.joints);
+    same("indices", &a.mesh.indices, &b.mesh.indices);
+    assert_eq!(a.mesh.positions.len(), n);
+    let worst = a
+        .mesh
+        .weights
+        .iter()
+        .zip(&b.mesh.weights)
+        .flat_map(|(x, y)| x.iter().zip(y).map(|(x, y)| (x - y).abs()))
+        .fold(0.0f32, f32::max);
+    assert!(worst <= 1.0 / 65535.0 + 1e-6, "weights differ by {worst}");
+    assert!(!ca.sole_points()[0].is_empty());
+    assert_eq!(ca.sole_points(), cb.sole_points());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `a` and `b` hold the same items; a failure names the first that differs
+/// (not the whole lists: a mesh has thousands).
+fn same<T: PartialEq + std::fmt::Debug>(what: &str, a: &[T], b: &[T]) {
+    assert_eq!(a.len(), b.len(), "{what}: how many");
+    if let Some(i) = (0..a.len()).find(|&i| a[i] != b[i]) {
+        panic!("{what} {i} differ: {:?} and {:?}", a[i], b[i]);
+    }
+}
