@@ -51,7 +51,7 @@ use serde_json::{Value, json};
 use crate::character_pack::{Pack, append};
 use crate::fbx_threads;
 use crate::gltf_reader::GltfFile;
-use crate::threads::{MIN_RUN, on_threads, on_threads_mut, workers};
+use crate::threads::{on_threads, on_threads_mut, run_len, workers};
 use crate::{Error, Result};
 
 /// The most vertices converted (all meshes together), as
@@ -725,7 +725,6 @@ impl<'a> Converter<'a> {
         }
         let has_uv = mesh.vertex_uv.exists;
         let shared = self.shared;
-        let workers = workers();
         let mut primitives = Vec::new();
         for (p, (corners, indices)) in parts {
             if corners.is_empty() {
@@ -754,7 +753,7 @@ impl<'a> Converter<'a> {
             let (nor, region) = region.split_at_mut(12 * nv);
             let (uv, region) = region.split_at_mut(sizes[2] * nv);
             let (joints, weights) = region.split_at_mut(8 * nv);
-            let run = nv.div_ceil(workers).max(MIN_RUN);
+            let run = run_len(nv);
             let mut uv_runs = uv.chunks_mut(8 * run);
             let runs: Vec<VertexRun<'_>> = corners
                 .chunks(run)
@@ -1103,17 +1102,24 @@ fn part_vertices(
         };
         let key = rest(c);
         let mut v = *last;
-        let mut steps = 0;
-        while v != NONE && rest(corners[v as usize]) != key && steps < MAX_KEYS_PER_POINT {
+        let mut found = None;
+        for _ in 0..MAX_KEYS_PER_POINT {
+            if v == NONE {
+                break;
+            }
+            if rest(corners[v as usize]) == key {
+                found = Some(v);
+                break;
+            }
             v = before[v as usize];
-            steps += 1;
         }
-        if v == NONE || rest(corners[v as usize]) != key {
-            v = corners.len() as u32;
+        let v = found.unwrap_or_else(|| {
+            let new = corners.len() as u32;
             corners.push(c);
             before.push(*last);
-            *last = v;
-        }
+            *last = new;
+            new
+        });
         vertex_of.push(v);
         Ok(())
     };

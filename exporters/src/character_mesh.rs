@@ -130,10 +130,11 @@ fn from_document(
     rig: &crate::character::Skin,
     attributes: Attributes<'_>,
 ) -> std::result::Result<(SkinnedMesh, usize), String> {
-    let (drawn, on_feet) = match attributes {
-        Attributes::Drawn => (true, None),
-        Attributes::OnFeet(joints) => (false, Some(joints)),
+    let on_feet = match attributes {
+        Attributes::Drawn => None,
+        Attributes::OnFeet(joints) => Some(joints),
     };
+    let drawn = on_feet.is_none();
     let nodes: Vec<gltf::Node> = doc.nodes().collect();
     let parent = gltf_reader::node_parents(&nodes)?;
     let mut joint_of: Vec<Option<usize>> = vec![None; nodes.len()];
@@ -143,34 +144,28 @@ fn from_document(
     let scale = Mat4::from_scale(Vec3::splat(rig.above.to_scale_rotation_translation().0.x));
     let get = |b: gltf::Buffer| buffers.get(b.index()).map(|v| &v[..]);
     let mut out = SkinnedMesh::default();
-    // Room for every mesh's vertices at once (a hint: a mesh drawn by
-    // two nodes counts once), so the vertex lists are not copied as they
-    // grow.
-    let vertices: usize = doc
-        .meshes()
-        .flat_map(|m| m.primitives())
-        .filter_map(|p| p.get(&gltf::Semantic::Positions))
-        .map(|a| a.count())
-        .fold(0, usize::saturating_add)
-        .min(MAX_VERTICES)
-        .min(buffers.iter().map(|b| b.len()).sum::<usize>() / 12);
-    let m = &mut out.mesh;
     if drawn {
+        // Room for every mesh's vertices and corners at once (a hint: a
+        // mesh drawn by two nodes counts once), so the lists are not copied
+        // as they grow. (A rig's few foot vertices need none.)
+        let bytes: usize = buffers.iter().map(|b| b.len()).sum();
+        let count = |of: &dyn Fn(gltf::Primitive) -> Option<gltf::Accessor>| {
+            doc.meshes()
+                .flat_map(|m| m.primitives())
+                .filter_map(of)
+                .map(|a| a.count())
+                .fold(0, usize::saturating_add)
+        };
+        let vertices = count(&|p| p.get(&gltf::Semantic::Positions))
+            .min(MAX_VERTICES)
+            .min(bytes / 12);
+        let m = &mut out.mesh;
         m.positions.reserve(vertices);
         m.joints.reserve(vertices);
         m.weights.reserve(vertices);
         m.normals.reserve(vertices);
         m.colors.reserve(vertices);
-    }
-    let index_count = doc
-        .meshes()
-        .flat_map(|m| m.primitives())
-        .filter_map(|p| p.indices())
-        .map(|a| a.count())
-        .fold(0, usize::saturating_add)
-        .min(buffers.iter().map(|b| b.len()).sum::<usize>());
-    if drawn {
-        m.indices.reserve(index_count);
+        m.indices.reserve(count(&|p| p.indices()).min(bytes));
     }
     let mut corners = 0;
     let mut seen = 0;
@@ -250,15 +245,7 @@ fn from_document(
             return Err("more than 65535 bones".into());
         }
         for primitive in mesh.primitives() {
-            let palette = &out.palette;
-            let keep = |slot: u16| {
-                on_feet.is_none_or(|feet| {
-                    palette
-                        .get(slot as usize)
-                        .is_some_and(|b| feet.get(b.joint) == Some(&true))
-                })
-            };
-            let only = on_feet.map(|_| &keep as &dyn Fn(u16) -> bool);
+            let only = on_feet.map(|joints| (joints, &out.palette[..]));
             let bones = (base, bones);
             corners += add_primitive(&mut out.mesh, &primitive, buffers, bones, only, &mut seen)
                 .map_err(|m| {
@@ -271,15 +258,16 @@ fn from_document(
 
 /// Appends one triangle primitive, its vertices on bones `base..` (a skin's
 /// `bones` joints; 0: every vertex on bone `base`): all of them, drawn;
-/// or, with `only`, those whose [`carrying_slot`] it keeps, their
-/// positions and bones alone. The number of its triangles' corners;
+/// or, with `only` (joints marked per joint of the skeleton, and the
+/// palette), those whose [`carrying_slot`] is a bone on a marked joint,
+/// their positions and bones alone. The number of its triangles' corners;
 /// `seen` counts the vertices of every primitive.
 fn add_primitive(
     mesh: &mut BodyMesh,
     primitive: &gltf::Primitive,
     buffers: &[Cow<'_, [u8]>],
     (base, bones): (u32, usize),
-    only: Option<&dyn Fn(u16) -> bool>,
+    only: Option<(&[bool], &[Bone])>,
     seen: &mut usize,
 ) -> std::result::Result<usize, String> {
     use gltf::Semantic;
@@ -394,8 +382,13 @@ fn add_primitive(
         let w = |k| gltf_reader::unit_at(b, k, kind);
         [w(0), w(1), w(2), w(3)]
     };
-    if let Some(keep) = only {
+    if let Some((marked, palette)) = only {
         // One pass, keeping the few vertices asked for.
+        let keep = |slot: u16| {
+            palette
+                .get(slot as usize)
+                .is_some_and(|b| marked.get(b.joint) == Some(&true))
+        };
         let points = elements(Semantic::Positions)?.0.map(vec3).map(finite);
         let kept = |(j, w): &([u16; 4], [f32; 4])| carrying_slot(j, w).is_some_and(keep);
         if skinned {

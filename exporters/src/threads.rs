@@ -48,10 +48,10 @@ pub(crate) fn on_threads<T: Sync, R: Send, E: Send>(
 
 /// `work` of each item (each taken by one thread), in order; the first
 /// error.
-pub(crate) fn on_threads_mut<T: Send, R: Send>(
+pub(crate) fn on_threads_mut<T: Send, R: Send, E: Send>(
     items: Vec<T>,
-    work: impl Fn(T) -> std::result::Result<R, String> + Sync,
-) -> std::result::Result<Vec<R>, String> {
+    work: impl Fn(T) -> Result<R, E> + Sync,
+) -> Result<Vec<R>, E> {
     if items.len() <= 1 {
         return items.into_iter().map(&work).collect();
     }
@@ -68,10 +68,15 @@ pub(crate) fn on_threads_mut<T: Send, R: Send>(
     })
 }
 
-/// `0..n` cut into one run per worker, each of at least [`MIN_RUN`] (one
-/// run for fewer), in order.
+/// How long a run of `n` items is when they are shared among the workers:
+/// one run per worker, of at least [`MIN_RUN`].
+pub(crate) fn run_len(n: usize) -> usize {
+    n.div_ceil(workers()).max(MIN_RUN)
+}
+
+/// `0..n` cut into runs of [`run_len`], in order.
 pub(crate) fn runs(n: usize) -> Vec<Range<usize>> {
-    let run = n.div_ceil(workers()).max(MIN_RUN);
+    let run = run_len(n);
     (0..n.div_ceil(run))
         .map(|k| k * run..((k + 1) * run).min(n))
         .collect()

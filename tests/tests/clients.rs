@@ -12,7 +12,7 @@ use std::process::Command;
 use fingerwalk_core::Motion;
 use fingerwalk_core::bvh::{self, ReadOptions};
 use fingerwalk_exporters::gltf_writer;
-use fingerwalk_tests::clients::{find_program, run_client as run, tail};
+use fingerwalk_tests::clients::{find_program, run_client as run, run_client_ok, tail};
 use fingerwalk_tests::{scratch_dir, walking_bvh, workspace_root};
 
 /// Fails when clients are required, otherwise reports why the test skips.
@@ -46,43 +46,9 @@ fn export_fixture(test: &str) -> (Motion, PathBuf, PathBuf) {
 
 #[test]
 fn gltf_validator_reports_no_error_or_warning() {
-    let root = workspace_root();
-    let Some(node) = find_program("FINGERWALK_NODE", "node") else {
-        missing_client("node (Node.js) not found on PATH or at FINGERWALK_NODE");
-        return;
-    };
-    let validator_dir = root.join("tools/validator");
-    if !validator_dir.join("node_modules/gltf-validator").is_dir() {
-        missing_client(&format!(
-            "gltf-validator not installed in {}",
-            validator_dir.display()
-        ));
-        return;
-    }
     let (_motion, glb, gltf) = export_fixture("clients-validator");
-
     // A .gltf's .bin is read from beside it; a missing one is an IO_ERROR.
-    let mut cmd = Command::new(node);
-    cmd.arg(validator_dir.join("validate.mjs"))
-        .arg(&glb)
-        .arg(&gltf);
-    let run = run(cmd);
-    eprintln!("{}", run.output);
-    assert!(
-        run.success,
-        "glTF-Validator found errors or warnings ({}):\n{}",
-        run.status,
-        tail(&run.output)
-    );
-    // Both files were reported on, each clean.
-    for path in [&glb, &gltf] {
-        let line = format!("{}: 0 errors, 0 warnings", path.display());
-        assert!(
-            run.output.contains(&line),
-            "validator output lacks {line:?}:\n{}",
-            tail(&run.output)
-        );
-    }
+    fingerwalk_tests::clients::assert_validator_clean("clients", &[&glb, &gltf]);
 }
 
 /// EXPECTED.json for `check_gltf.py`: the clip, its joints, and the world
@@ -351,15 +317,9 @@ fn blender_imports_the_walk_on_a_character() {
 #[test]
 fn three_js_plays_the_walk_on_a_character() {
     let test = "three_js_plays_the_walk_on_a_character";
-    let Some(node) = find_program("FINGERWALK_NODE", "node") else {
-        missing_client("node (Node.js) not found on PATH or at FINGERWALK_NODE");
+    let Some((node, tools)) = fingerwalk_tests::clients::node_with(test, "three") else {
         return;
     };
-    let tools = workspace_root().join("tools/validator");
-    if !tools.join("node_modules/three").is_dir() {
-        missing_client("three not installed in tools/validator");
-        return;
-    }
     for out in character_outputs(test) {
         let keys = character_keys(&out.motion);
         let nodes = fingerwalk_tests::character_rig::node_world_positions(&out.glb, &keys);
@@ -373,13 +333,7 @@ fn three_js_plays_the_walk_on_a_character() {
                 keys.iter()
                     .map(|&k| format!("{:.9}", k as f64 / f64::from(fps))),
             );
-        let run = run(cmd);
-        assert!(
-            run.success,
-            "three.js ({}):\n{}",
-            run.status,
-            tail(&run.output)
-        );
+        let run = run_client_ok(cmd, "three.js");
         let json: serde_json::Value = serde_json::from_str(
             run.output
                 .lines()

@@ -341,6 +341,12 @@ fn glb_chunks(b: &[u8]) -> (serde_json::Value, Vec<u8>) {
     (json, bin)
 }
 
+/// `m` exported as a `.glb` character (the built-in body skinned on its
+/// skeleton): its JSON and BIN chunks, for a test to change.
+fn character_chunks(m: &fingerwalk_core::Motion) -> (serde_json::Value, Vec<u8>) {
+    glb_chunks(&fingerwalk_exporters::gltf_writer::to_glb(m).unwrap())
+}
+
 fn glb_bytes(json: &serde_json::Value, bin: &[u8]) -> Vec<u8> {
     let mut j = serde_json::to_vec(json).unwrap();
     while !j.len().is_multiple_of(4) {
@@ -384,8 +390,7 @@ fn centimetre_rigs_and_rigid_parts_are_drawn_in_place() {
     use fingerwalk_exporters::render::CharacterLook;
     let m = clip();
     let dir = fingerwalk_tests::scratch_dir("cm_rig");
-    let glb = fingerwalk_exporters::gltf_writer::to_glb(&m).unwrap();
-    let (json, bin) = glb_chunks(&glb);
+    let (json, bin) = character_chunks(&m);
     let nj = m.skeleton().len();
     let skin_ibm = json["skins"][0]["inverseBindMatrices"].as_u64().unwrap() as usize;
     let ibm_at = accessor_offset(&json, skin_ibm);
@@ -494,8 +499,7 @@ fn broken_character_meshes_are_errors() {
     use fingerwalk_exporters::character_mesh::read_meshes;
     let m = clip();
     let dir = fingerwalk_tests::scratch_dir("broken_mesh");
-    let glb = fingerwalk_exporters::gltf_writer::to_glb(&m).unwrap();
-    let (json, bin) = glb_chunks(&glb);
+    let (json, bin) = character_chunks(&m);
     let options = CharacterOptions::default();
     let indices = json["meshes"][0]["primitives"][0]["indices"]
         .as_u64()
@@ -542,8 +546,7 @@ fn character_meshes_read_the_same_in_any_accessor_layout() {
     use fingerwalk_exporters::character_mesh::read_meshes;
     let m = clip();
     let dir = fingerwalk_tests::scratch_dir("accessor_layout");
-    let glb = fingerwalk_exporters::gltf_writer::to_glb(&m).unwrap();
-    let (json, bin) = glb_chunks(&glb);
+    let (json, bin) = character_chunks(&m);
     let prim = &json["meshes"][0]["primitives"][0];
     let acc = |name: &str| prim["attributes"][name].as_u64().unwrap() as usize;
     let (pos, nor, joi, wei) = (
